@@ -8,6 +8,18 @@
 from . import dq, robots
 from .chain import Chain
 from .errors import DQFabrikError
+from .result import BatchResult, IKResult, Trace
+from .solver import solve, solve_batch
 
-__all__ = ["Chain", "DQFabrikError", "dq", "robots"]
+__all__ = [
+    "BatchResult",
+    "Chain",
+    "DQFabrikError",
+    "IKResult",
+    "Trace",
+    "dq",
+    "robots",
+    "solve",
+    "solve_batch",
+]
 __version__ = "0.1.0"

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 
@@ -41,6 +42,12 @@ def load_urdf(path: str | Path, **kwargs: object):
     path = Path(path)
     if not path.is_file():
         raise DQFabrikError(f"URDF file not found: {path}")
+    try:  # yourdfpy's parser recovers from broken XML; a broken file is an error here
+        root = ElementTree.parse(path).getroot()
+    except ElementTree.ParseError as exc:
+        raise DQFabrikError(f"{path} is not well-formed XML: {exc}") from exc
+    if root.tag != "robot":
+        raise DQFabrikError(f"{path} is not a URDF: its root element is <{root.tag}>, not <robot>")
     opts = {"build_scene_graph": False, "load_meshes": False, "load_collision_meshes": False}
     opts.update(kwargs)
     logger = logging.getLogger("yourdfpy")
@@ -105,7 +112,9 @@ class _Tree:
 
     def default_tip(self, base: str) -> str:
         """The end of the longest path of counted revolute joints below ``base``."""
-        # Depth-first walk: count[link] = revolute joints on the path, or None if ineligible.
+        # Depth-first walk: count[link] = counted revolute joints on the path from the base.
+        # Other joints (fixed, prismatic, mimic, gripper drivers) are walked through but not
+        # counted; if one of them ends up on the chosen path, building the chain names it.
         count: dict[str, int] = {base: 0}
         last_joint: dict[str, str | None] = {base: None}
         stack = [base]
@@ -114,13 +123,9 @@ class _Tree:
             link = stack.pop()
             order.append(link)
             for j in self.children[link]:
-                eligible = (
-                    j.type not in _UNSUPPORTED and j.mimic is None and j.name not in self.mimicked
-                )
-                if not eligible:
-                    continue
-                count[j.child] = count[link] + (1 if j.type in _MOVING else 0)
-                last_joint[j.child] = j.name if j.type in _MOVING else last_joint[link]
+                counted = j.type in _MOVING and j.mimic is None and j.name not in self.mimicked
+                count[j.child] = count[link] + int(counted)
+                last_joint[j.child] = j.name if counted else last_joint[link]
                 stack.append(j.child)
         best = max(count.values())
         if best == 0:

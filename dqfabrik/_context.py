@@ -1,0 +1,106 @@
+"""What one solve call fixes before iterating: the chain, options, and derived tables."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import dq
+from ._kernels import Limits, z_quats
+from .chain import Chain
+
+Recorder = Callable[[str, np.ndarray, np.ndarray | None], None]
+"""``record(stage, frames (1, dof + 1, 8), z (1, dof, 2) or None)``: appends a trace row."""
+
+
+def axis_groups(
+    chain: Chain, joints: np.ndarray | None = None, tol: float = 1e-9
+) -> list[list[int]]:
+    """Runs of consecutive joints whose axes stay parallel in every configuration.
+
+    The paper's steps 1-4 for several directions of rotation: PUMA and KUKA arms give
+    ``[[0], [1, 2], [3], [4], [5]]`` (joint 1 about z; joints 2 and 3 about y; the wrist). Two
+    consecutive joints are parallel for every ``q`` exactly when the fixed offset between them
+    maps the first axis onto the second, since only rotations about those axes lie between.
+    """
+    joints = list(range(chain.dof)) if joints is None else [int(j) for j in joints]
+    groups: list[list[int]] = []
+    for j in joints:
+        if groups and groups[-1][-1] == j - 1:
+            prev_axis_in_j = dq.qrotate(dq.qconj(chain.offsets[j, :4]), chain.axes[j - 1])
+            if abs(abs(float(prev_axis_in_j @ chain.axes[j])) - 1.0) < tol:
+                groups[-1].append(j)
+                continue
+        groups.append([j])
+    return groups
+
+
+def wrist_joints(chain: Chain) -> np.ndarray:
+    """The joints Algorithm 2 (orientation control) turns: the last three of a 5+ DOF chain.
+
+    The paper gives the last three joints of a 6-DOF arm. The same choice serves the shipped
+    offset-wrist (UR5) and 7-DOF arms: their last three axes span all orientations near every
+    pose that is not a wrist singularity, and the remaining joints keep the position. Chains of
+    fewer than five joints cannot set orientation independently of position; there all joints
+    serve position and orientation is left to the folded passes (or not controlled).
+    """
+    if chain.dof < 5:
+        return np.zeros(0, dtype=np.intp)
+    return np.arange(chain.dof - 3, chain.dof)
+
+
+@dataclass(frozen=True)
+class Context:
+    """A chain and the options of one solve call, with what they imply."""
+
+    chain: Chain
+    limits: Limits
+    orientation: bool
+    fold_orientation: bool
+    refine: bool
+    scale: float
+    tol: float
+    half_sin_tol: float
+    orientation_tol: float
+    weights_joint: float = 1.0
+
+    @classmethod
+    def make(
+        cls,
+        chain: Chain,
+        *,
+        orientation: bool,
+        limits: bool,
+        fold_orientation: bool,
+        refine: bool,
+        tol: float,
+        orientation_tol: float,
+    ) -> Context:
+        # Frame points sit a quarter of the reach from their origin (at least 5 cm): one radian
+        # of orientation error then weighs like a quarter of the reach of position error.
+        scale = max(0.25 * chain.reach, 0.05)
+        return cls(
+            chain=chain,
+            limits=Limits.of(chain, limits),
+            orientation=orientation,
+            fold_orientation=fold_orientation,
+            refine=refine,
+            scale=scale,
+            tol=tol,
+            half_sin_tol=float(np.sin(0.5 * orientation_tol)),
+            orientation_tol=orientation_tol,
+        )
+
+    @property
+    def dof(self) -> int:
+        return self.chain.dof
+
+    def frames(self, z: np.ndarray) -> np.ndarray:
+        """Joint frames and tip ``(N, dof + 1, 8)`` from half-angle pairs ``(N, dof, 2)``."""
+        return self.chain.frames_from_rotations(z_quats(z, self.chain.axes))
+
+    def base_points(self) -> np.ndarray:
+        """The base frame as points: origin and three axis points, ``(4, 3)``."""
+        return np.concatenate([np.zeros((1, 3)), self.scale * np.eye(3)], axis=0)

@@ -1,0 +1,83 @@
+"""The optional ``refine`` stage: damped least squares on the whole chain at once.
+
+Not in the paper. FABRIK and CCD move one joint at a time, so near a solution they close the
+error by a roughly constant factor per iteration, and with orientation the position and
+orientation terms can hold each other in place. When the main method stalls, a few
+Levenberg-Marquardt steps on the pose error (position, and orientation scaled by the frame
+length) take every joint at once. Each step is one iteration in the counts and a ``refine``
+row in the trace; ``refine=False`` switches it off for the paper-only method.
+
+The step works on the same half-angle pairs as the main methods: a joint turns by ``dq`` as the
+unit pair ``(1, dq/2) / |.|`` (a turn of ``2 atan(dq/2)``, equal to ``dq`` to third order), so
+this stage needs no trigonometric function either.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import dq
+from ._context import Context
+from ._kernels import pose_errors, zmul
+
+__all__ = ["dls_step"]
+
+
+def _jacobian(ctx: Context, frames: np.ndarray) -> np.ndarray:
+    """Geometric Jacobian ``(N, 6, dof)`` of the tip (linear; angular) in the base frame."""
+    n = ctx.dof
+    axes_w = ctx.chain.axes_in_base(frames)
+    origins = dq.translation(frames[:, :n])
+    tip = dq.translation(frames[:, n])
+    lin = np.cross(axes_w, tip[:, None, :] - origins)
+    return np.concatenate([lin, axes_w], axis=-1).transpose(0, 2, 1)
+
+
+def _pose_residual(ctx: Context, frames: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """``(N, 6)``: position error and the rotation vector (approx.) taking tip to target."""
+    tip = frames[:, ctx.dof]
+    dp = dq.translation(target) - dq.translation(tip)
+    rel = dq.qmul(target[:, :4], dq.qconj(tip[:, :4]))  # base-frame rotation tip -> target
+    rel = np.where(rel[:, :1] < 0, -rel, rel)
+    return np.concatenate([dp, 2.0 * rel[:, 1:]], axis=-1)
+
+
+def dls_step(
+    ctx: Context, z: np.ndarray, target: np.ndarray, lam: np.ndarray, cost: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """One Levenberg-Marquardt trial per row.
+
+    ``lam (N,)`` is the damping (m), ``cost (N,)`` the current weighted squared error. Returns
+    the new ``z``, frames, ``lam`` and ``cost``: a step that lowers the cost is taken and the
+    damping relaxed; otherwise the row keeps its ``z`` and the damping grows.
+    """
+    frames = ctx.frames(z)
+    jac = _jacobian(ctx, frames)
+    res = _pose_residual(ctx, frames, target)
+    rows = 6 if ctx.orientation else 3
+    weight = np.array([1.0, 1.0, 1.0, ctx.scale, ctx.scale, ctx.scale])[:rows]
+    jac = jac[:, :rows] * weight[None, :, None]
+    res = res[:, :rows] * weight
+    jjt = jac @ jac.transpose(0, 2, 1) + (lam**2)[:, None, None] * np.eye(rows)
+    step = (jac.transpose(0, 2, 1) @ np.linalg.solve(jjt, res[..., None]))[..., 0]
+    step = np.clip(step, -0.5, 0.5)
+    inc = np.stack([np.ones_like(step), 0.5 * step], axis=-1)
+    inc /= np.linalg.norm(inc, axis=-1, keepdims=True)
+    trial = zmul(z, inc)
+    trial = ctx.limits.clamp(trial, slice(None))
+    trial_frames = ctx.frames(trial)
+    trial_cost = weighted_cost(ctx, trial_frames, target)
+    better = trial_cost < cost
+    z_out = np.where(better[:, None, None], trial, z)
+    frames_out = np.where(better[:, None, None], trial_frames, frames)
+    lam_out = np.where(better, lam * 0.3, lam * 4.0)
+    return z_out, frames_out, np.clip(lam_out, 1e-6, 1e3), np.where(better, trial_cost, cost)
+
+
+def weighted_cost(ctx: Context, frames: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """``|dp|^2 + (scale * 2 sin(angle/2))^2`` per row (orientation term only if controlled)."""
+    pos, half_sin = pose_errors(frames[:, ctx.dof], target)
+    cost = pos**2
+    if ctx.orientation:
+        cost = cost + (2.0 * ctx.scale * half_sin) ** 2
+    return cost

@@ -1,0 +1,94 @@
+"""What the solvers return: a frozen result per solve, a batch of results, and a trace."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["BatchResult", "IKResult", "Trace"]
+
+
+@dataclass(frozen=True)
+class Trace:
+    """Every step of one solve, as stacked arrays with one row per step (``S`` rows).
+
+    Attributes:
+        frames: ``(S, dof + 1, 8)`` unit DQs of every joint frame and the tip in the base frame
+            after the step. After a FABRIK forward stage the chain hangs from the target and its
+            base has left its place: draw those rows as a skeleton.
+        iteration: ``(S,)`` the iteration the step belongs to (0 for the start), counted over
+            all attempts.
+        stage: ``(S,)`` strings: ``"start"``, ``"forward"``, ``"backward"``, ``"orientation"``
+            (FABRIK), ``"sweep"`` (CCD), ``"refine"`` (the optional polish), ``"restart"``.
+        attempt: ``(S,)`` which attempt (0 = from ``q0``, then seeded restarts).
+        position_error: ``(S,)`` distance from tip to target (m).
+        orientation_error: ``(S,)`` angle between tip and target orientation (rad); 0 when
+            orientation is not controlled.
+        q: ``(S, dof)`` joint angles (rad), NaN rows where the step is not a configuration (a
+            forward stage, whose base has moved).
+    """
+
+    frames: np.ndarray
+    iteration: np.ndarray
+    stage: np.ndarray
+    attempt: np.ndarray
+    position_error: np.ndarray
+    orientation_error: np.ndarray
+    q: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.iteration.shape[0])
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """The outcome of one solve.
+
+    Attributes:
+        q: ``(dof,)`` joint angles (rad), inside the limits when limits were on.
+        converged: whether both tolerances were met.
+        iterations: iterations used over all attempts (a FABRIK forward + backward pass, a CCD
+            sweep, or a refine step each count one); 0 if the start already met the target.
+        position_error: final tip-to-target distance (m).
+        orientation_error: final orientation error (rad); 0 when orientation is not controlled.
+        attempts: how many starts were tried (1 = only ``q0``).
+        limited: ``(dof,)`` bool, joints that ended on a limit.
+        trace: the steps of the final attempt (and the start row), or ``None``.
+    """
+
+    q: np.ndarray
+    converged: bool
+    iterations: int
+    position_error: float
+    orientation_error: float
+    attempts: int
+    limited: np.ndarray
+    trace: Trace | None = None
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """The outcome of ``N`` solves: the fields of :class:`IKResult` with a leading ``N``."""
+
+    q: np.ndarray
+    converged: np.ndarray
+    iterations: np.ndarray
+    position_error: np.ndarray
+    orientation_error: np.ndarray
+    attempts: np.ndarray
+    limited: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.q.shape[0])
+
+    def __getitem__(self, i: int) -> IKResult:
+        return IKResult(
+            q=self.q[i],
+            converged=bool(self.converged[i]),
+            iterations=int(self.iterations[i]),
+            position_error=float(self.position_error[i]),
+            orientation_error=float(self.orientation_error[i]),
+            attempts=int(self.attempts[i]),
+            limited=self.limited[i],
+        )

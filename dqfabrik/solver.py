@@ -1,0 +1,424 @@
+"""``solve`` and ``solve_batch``: one driver for both methods, vectorised over targets.
+
+A single solve is a batch of one. Every target carries its own state (iterations, attempt,
+stall counter, refine damping); each loop step advances the targets still running with numpy
+over the batch, and targets leave the batch when they converge or run out of budget.
+
+Stopping and restarting (gaps the paper leaves open):
+
+* A target already within tolerance gets 0 iterations.
+* Unreachable targets and stalls: after every iteration the error (the larger of position
+  error over ``tol`` and orientation error over ``orientation_tol``) is compared with the best
+  of the attempt. When it has not improved by 1% for ``patience`` iterations, the attempt has
+  stalled: the ``refine`` stage takes over if enabled, and when that stalls as well the target
+  restarts from a random configuration inside the limits (seeded by ``seed``), as TRAC-IK
+  does. The answer is the best configuration over all attempts, so an unreachable target ends
+  as close as the arm got, with finite errors and ``converged=False``.
+* Near the base and at full stretch the one-joint-at-a-time aims degrade but never divide by
+  zero (see :func:`~dqfabrik._kernels.aim`); the stall rule ends what does not progress.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import partial
+
+import numpy as np
+
+from . import dq
+from ._context import Context
+from ._kernels import angles_from_z, half_sine_to_angle, pose_errors, z_from_angles
+from .ccd import ccd_iteration
+from .chain import Chain
+from .errors import DQFabrikError
+from .fabrik import fabrik_iteration
+from .refine import dls_step, weighted_cost
+from .result import BatchResult, IKResult, Trace
+
+__all__ = ["solve", "solve_batch"]
+
+METHODS = ("fabrik", "ccd")
+DEFAULT_MAX_ITER = {"fabrik": 300, "ccd": 300}
+PATIENCE = 8
+MAX_ATTEMPTS = 25
+
+
+# ------------------------------------------------------------------------------- input
+
+
+def _parse_targets(targets: np.ndarray, batch: bool) -> tuple[np.ndarray, bool]:
+    """Targets as unit DQs ``(N, 8)`` and whether they carry an orientation."""
+    arr = np.asarray(targets, dtype=float)
+    what = "targets" if batch else "target"
+    if batch:
+        ok = (arr.ndim == 2 and arr.shape[1] in (3, 8)) or (
+            arr.ndim == 3 and arr.shape[1:] == (4, 4)
+        )
+        expected = "(N, 4, 4), (N, 8) or (N, 3)"
+    else:
+        ok = arr.shape in ((4, 4), (8,), (3,))
+        expected = "(4, 4), (8,) or (3,)"
+    if not ok:
+        raise DQFabrikError(f"{what} must have shape {expected}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise DQFabrikError(f"{what} of shape {arr.shape} contains NaN or inf")
+    if not batch:
+        arr = arr[None]
+    if arr.shape[1:] == (4, 4):
+        rot = arr[:, :3, :3]
+        err = np.abs(rot @ rot.transpose(0, 2, 1) - np.eye(3)).max(axis=(1, 2))
+        det = np.linalg.det(rot)
+        bad = (err > 1e-6) | (det < 0) | (np.abs(arr[:, 3] - [0, 0, 0, 1]).max(axis=1) > 1e-9)
+        if np.any(bad):
+            raise DQFabrikError(
+                f"{what}: a (4, 4) target must be a rigid transform (orthonormal rotation, "
+                f"last row 0 0 0 1); {int(bad.sum())} of {len(arr)} are not"
+            )
+        return dq.from_matrix(arr), True
+    if arr.shape[1] == 8:
+        norm = np.linalg.norm(arr[:, :4], axis=1)
+        dot = np.sum(arr[:, :4] * arr[:, 4:], axis=1)
+        bad = (np.abs(norm - 1) > 1e-6) | (np.abs(dot) > 1e-6)
+        if np.any(bad):
+            raise DQFabrikError(
+                f"{what}: an (8,) target must be a unit dual quaternion (|q_r| = 1, "
+                f"q_r . q_d = 0); {int(bad.sum())} of {len(arr)} are not"
+            )
+        return dq.normalize(arr), True
+    return dq.from_translation(arr), False
+
+
+def _parse_q0(chain: Chain, q0: np.ndarray | None, n: int, limits: bool) -> np.ndarray:
+    if q0 is None:
+        return np.broadcast_to(chain.default_q(), (n, chain.dof)).copy()
+    q = chain.check_q(q0, "q0")
+    if q.ndim == 1:
+        q = np.broadcast_to(q, (n, chain.dof))
+    if q.shape != (n, chain.dof):
+        raise DQFabrikError(
+            f"q0 must have shape ({chain.dof},) or ({n}, {chain.dof}), got shape {q.shape}"
+        )
+    if limits:
+        outside = (q < chain.lower - 1e-9) | (q > chain.upper + 1e-9)
+        if np.any(outside):
+            j = int(np.argwhere(outside)[0, 1])
+            raise DQFabrikError(
+                f"q0 is outside the joint limits at joint '{chain.joint_names[j]}' "
+                f"([{chain.lower[j]:.4g}, {chain.upper[j]:.4g}] rad); clip it with chain.clip(q0) "
+                "or pass limits=False"
+            )
+    return np.array(q, dtype=float)
+
+
+# ------------------------------------------------------------------------------ driver
+
+
+@dataclass
+class _TraceRows:
+    frames: list = field(default_factory=list)
+    iteration: list = field(default_factory=list)
+    stage: list = field(default_factory=list)
+    attempt: list = field(default_factory=list)
+    pos: list = field(default_factory=list)
+    ori: list = field(default_factory=list)
+    z: list = field(default_factory=list)
+
+
+def _run(
+    ctx: Context,
+    method: str,
+    targets: np.ndarray,
+    q0: np.ndarray,
+    max_iter: int,
+    seed: int,
+    trace: bool,
+) -> tuple[BatchResult, Trace | None]:
+    chain = ctx.chain
+    n_targets = len(targets)
+    iterate = fabrik_iteration if method == "fabrik" else ccd_iteration
+    rng = np.random.default_rng(seed)
+    lo = np.where(np.isfinite(chain.lower), chain.lower, -np.pi)
+    hi = np.where(np.isfinite(chain.upper), chain.upper, np.pi)
+
+    z = ctx.limits.clamp(z_from_angles(q0), slice(None))
+    frames = ctx.frames(z)
+    pos, half_sin = pose_errors(frames[:, -1], targets)
+
+    def score(p: np.ndarray, s: np.ndarray) -> np.ndarray:
+        out = p / ctx.tol
+        if ctx.orientation:
+            out = np.maximum(out, s / ctx.half_sin_tol)
+        return out
+
+    cur = score(pos, half_sin)
+    done = cur <= 1.0
+    iters = np.zeros(n_targets, dtype=np.int64)
+    attempts = np.ones(n_targets, dtype=np.int64)
+    best_score = cur.copy()  # over all attempts: the answer
+    best_z = z.copy()
+    attempt_best = cur.copy()
+    stall = np.zeros(n_targets, dtype=np.int64)
+    refining = np.zeros(n_targets, dtype=bool)
+    lam = np.full(n_targets, 1e-2)
+    cost = weighted_cost(ctx, frames, targets)
+
+    rows = _TraceRows() if trace else None
+    best_rows = None  # (rows of the attempt holding the answer, cut at the answer)
+
+    def record(stage: str, fr: np.ndarray, zz: np.ndarray | None, it: int, att: int) -> None:
+        p, s = pose_errors(fr[:, -1], targets[:1])
+        rows.frames.append(fr[0].copy())
+        rows.iteration.append(it)
+        rows.stage.append(stage)
+        rows.attempt.append(att)
+        rows.pos.append(float(p[0]))
+        rows.ori.append(float(s[0]))
+        rows.z.append(None if zz is None else zz[0].copy())
+
+    if trace:
+        record("start", frames, z, 0, 0)
+        best_rows = (list(range(1)), 0)
+
+    while True:
+        active = np.flatnonzero(~done & (iters < max_iter))
+        if active.size == 0:
+            break
+        za = z[active]
+        ta = targets[active]
+        ref = refining[active]
+        new_frames = np.empty((active.size, chain.dof + 1, 8))
+        main = np.flatnonzero(~ref)
+        if main.size:
+            zm = za[main]
+            rec = None
+            if trace:
+                rec = partial(record, it=int(iters[0]) + 1, att=int(attempts[0]) - 1)
+            new_frames[main] = iterate(ctx, zm, ta[main], rec)
+            za[main] = zm
+        polish = np.flatnonzero(ref)
+        if polish.size:
+            idx = active[polish]
+            zp, fp, lam[idx], cost[idx] = dls_step(ctx, za[polish], ta[polish], lam[idx], cost[idx])
+            za[polish] = zp
+            new_frames[polish] = fp
+            if trace:
+                record("refine", fp, zp, int(iters[0]) + 1, int(attempts[0]) - 1)
+        z[active] = za
+        iters[active] += 1
+        p, s = pose_errors(new_frames[:, -1], ta)
+        sc = score(p, s)
+        cost[active[main]] = weighted_cost(ctx, new_frames[main], ta[main]) if main.size else 0
+        improved = sc < 0.99 * attempt_best[active]
+        attempt_best[active] = np.minimum(attempt_best[active], sc)
+        stall[active] = np.where(improved, 0, stall[active] + 1)
+        better = sc < best_score[active]
+        best_score[active] = np.where(better, sc, best_score[active])
+        best_z[active[better]] = za[better]
+        if trace and better[0]:
+            best_rows = (list(range(_attempt_start(rows), len(rows.stage))), 0)
+        done[active] = sc <= 1.0
+
+        stalled = active[(stall[active] >= PATIENCE) & ~done[active]]
+        if stalled.size:
+            to_refine = stalled[~refining[stalled]] if ctx.refine else stalled[:0]
+            refining[to_refine] = True
+            lam[to_refine] = 1e-2
+            stall[to_refine] = 0
+            restart = np.setdiff1d(stalled, to_refine)
+            restart = restart[(attempts[restart] < MAX_ATTEMPTS) & (iters[restart] < max_iter)]
+            if restart.size:
+                q_new = rng.uniform(lo, hi, size=(restart.size, chain.dof))
+                z[restart] = ctx.limits.clamp(z_from_angles(q_new), slice(None))
+                attempts[restart] += 1
+                refining[restart] = False
+                stall[restart] = 0
+                fr = ctx.frames(z[restart])
+                p, s = pose_errors(fr[:, -1], targets[restart])
+                attempt_best[restart] = score(p, s)
+                cost[restart] = weighted_cost(ctx, fr, targets[restart])
+                if trace:
+                    record("restart", fr, z[restart], int(iters[0]), int(attempts[0]) - 1)
+            exhausted = np.setdiff1d(np.setdiff1d(stalled, to_refine), restart)
+            done[exhausted] = True
+
+    q = angles_from_z(best_z, ctx.limits, q0)
+    frames = ctx.frames(best_z)
+    pos, half_sin = pose_errors(frames[:, -1], targets)
+    result = BatchResult(
+        q=q,
+        converged=score(pos, half_sin) <= 1.0,
+        iterations=iters,
+        position_error=pos,
+        orientation_error=half_sine_to_angle(half_sin),
+        attempts=attempts,
+        limited=ctx.limits.at_limit(best_z),
+    )
+    tr = None
+    if trace:
+        tr = _finish_trace(ctx, rows, best_rows[0], q0[0])
+    return result, tr
+
+
+def _attempt_start(rows: _TraceRows) -> int:
+    """Index of the first row of the current attempt (its start or restart row)."""
+    for i in range(len(rows.stage) - 1, -1, -1):
+        if rows.stage[i] in ("start", "restart"):
+            return i
+    return 0
+
+
+def _finish_trace(ctx: Context, rows: _TraceRows, keep: list[int], near: np.ndarray) -> Trace:
+    dof = ctx.dof
+    qs = np.full((len(keep), dof), np.nan)
+    for out, i in enumerate(keep):
+        if rows.z[i] is not None:
+            qs[out] = angles_from_z(rows.z[i][None], ctx.limits, near[None])[0]
+    return Trace(
+        frames=np.array([rows.frames[i] for i in keep]),
+        iteration=np.array([rows.iteration[i] for i in keep], dtype=np.int64),
+        stage=np.array([rows.stage[i] for i in keep]),
+        attempt=np.array([rows.attempt[i] for i in keep], dtype=np.int64),
+        position_error=np.array([rows.pos[i] for i in keep]),
+        orientation_error=half_sine_to_angle(np.array([rows.ori[i] for i in keep])),
+        q=qs,
+    )
+
+
+def _context(
+    chain,
+    method,
+    orientation,
+    has_orientation,
+    limits,
+    tol,
+    orientation_tol,
+    fold_orientation,
+    refine,
+    max_iter,
+) -> tuple[Context, int]:
+    if not isinstance(chain, Chain):
+        raise DQFabrikError(f"chain must be a dqfabrik.Chain, got {type(chain).__name__}")
+    if method not in METHODS:
+        raise DQFabrikError(f"method must be one of {METHODS}, got {method!r}")
+    for name, value in (("tol", tol), ("orientation_tol", orientation_tol)):
+        if not (np.isfinite(value) and value > 0):
+            raise DQFabrikError(f"{name} must be a positive number, got {value!r}")
+    if max_iter is None:
+        max_iter = DEFAULT_MAX_ITER[method]
+    if int(max_iter) < 0:
+        raise DQFabrikError(f"max_iter must be >= 0, got {max_iter!r}")
+    ctx = Context.make(
+        chain,
+        orientation=bool(orientation and has_orientation),
+        limits=bool(limits),
+        fold_orientation=bool(fold_orientation),
+        refine=bool(refine),
+        tol=float(tol),
+        orientation_tol=float(orientation_tol),
+    )
+    return ctx, int(max_iter)
+
+
+def solve(
+    chain: Chain,
+    target: np.ndarray,
+    *,
+    method: str = "fabrik",
+    q0: np.ndarray | None = None,
+    orientation: bool = True,
+    limits: bool = True,
+    tol: float = 1e-3,
+    orientation_tol: float = 1e-3,
+    max_iter: int | None = None,
+    trace: bool = False,
+    seed: int = 0,
+    refine: bool = True,
+    fold_orientation: bool = True,
+) -> IKResult:
+    """Joint angles that put ``chain``'s tip on ``target``.
+
+    Args:
+        chain: the arm.
+        target: in the chain's base frame: a ``(4, 4)`` pose, an ``(8,)`` unit DQ, or a ``(3,)``
+            position (position only).
+        method: ``"fabrik"`` (DQ FABRIK) or ``"ccd"`` (DQ cyclic coordinate descent).
+        q0: start configuration ``(dof,)`` in rad; default zeros moved inside the limits.
+        orientation: control the orientation too (when the target has one).
+        limits: keep every joint inside its limits.
+        tol: position tolerance (m). orientation_tol: orientation tolerance (rad).
+        max_iter: iteration budget over all attempts; ``None``: 300.
+        trace: also return every step (see :class:`~dqfabrik.result.Trace`).
+        seed: seeds the restarts.
+        refine: beyond the paper: polish with damped least squares when the method stalls.
+        fold_orientation: beyond the paper (FABRIK): carry the target frame through both
+            stages instead of the paper's separate orientation stage (Algorithm 2).
+
+    Returns:
+        An :class:`~dqfabrik.result.IKResult`.
+    """
+    tgt, has_ori = _parse_targets(target, batch=False)
+    ctx, budget = _context(
+        chain,
+        method,
+        orientation,
+        has_ori,
+        limits,
+        tol,
+        orientation_tol,
+        fold_orientation,
+        refine,
+        max_iter,
+    )
+    q_start = _parse_q0(chain, q0, 1, limits)
+    if q_start.ndim != 2 or (q0 is not None and np.asarray(q0).ndim != 1):
+        raise DQFabrikError(f"q0 must have shape ({chain.dof},), got {np.shape(q0)}")
+    res, tr = _run(ctx, method, tgt, q_start, budget, seed, trace)
+    out = res[0]
+    return IKResult(
+        q=out.q,
+        converged=out.converged,
+        iterations=out.iterations,
+        position_error=out.position_error,
+        orientation_error=out.orientation_error,
+        attempts=out.attempts,
+        limited=out.limited,
+        trace=tr,
+    )
+
+
+def solve_batch(
+    chain: Chain,
+    targets: np.ndarray,
+    *,
+    method: str = "fabrik",
+    q0: np.ndarray | None = None,
+    orientation: bool = True,
+    limits: bool = True,
+    tol: float = 1e-3,
+    orientation_tol: float = 1e-3,
+    max_iter: int | None = None,
+    seed: int = 0,
+    refine: bool = True,
+    fold_orientation: bool = True,
+) -> BatchResult:
+    """:func:`solve` for ``N`` targets at once, vectorised over targets.
+
+    ``targets`` is ``(N, 4, 4)``, ``(N, 8)`` or ``(N, 3)``; ``q0`` is ``(dof,)`` or
+    ``(N, dof)``. Returns a :class:`~dqfabrik.result.BatchResult` (no trace).
+    """
+    tgt, has_ori = _parse_targets(targets, batch=True)
+    ctx, budget = _context(
+        chain,
+        method,
+        orientation,
+        has_ori,
+        limits,
+        tol,
+        orientation_tol,
+        fold_orientation,
+        refine,
+        max_iter,
+    )
+    q_start = _parse_q0(chain, q0, len(tgt), limits)
+    res, _ = _run(ctx, method, tgt, q_start, budget, seed, trace=False)
+    return res
