@@ -178,7 +178,7 @@ def aim(
     p = p - np.sum(p * ax, axis=-1, keepdims=True) * ax
     d = d - np.sum(d * ax, axis=-1, keepdims=True) * ax
     c = np.sum(weights * np.sum(p * d, axis=-1), axis=-1)
-    s = np.sum(weights * np.sum(np.cross(p, d) * ax, axis=-1), axis=-1)
+    s = np.sum(weights * np.sum(dq.cross(p, d) * ax, axis=-1), axis=-1)
     return half_angle_from_cos_sin(c, s)
 
 

@@ -19,11 +19,14 @@ the batch size, and both kernels are tested to agree.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = [
     "angle_about_axis",
     "combined_conj",
+    "cross",
     "conj",
     "dual_conj",
     "from_axis_angle",
@@ -76,7 +79,17 @@ _EPS = 1e-12
 
 
 def _batch_size(shape: tuple[int, ...]) -> int:
-    return int(np.prod(shape[:-1], dtype=np.int64))
+    return math.prod(shape[:-1])
+
+
+_C1 = np.array([1, 2, 0])
+_C2 = np.array([2, 0, 1])
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross products of ``(..., 3)`` arrays (several times faster than ``np.cross`` on small
+    batches, which matters inside solver iterations)."""
+    return a[..., _C1] * b[..., _C2] - a[..., _C2] * b[..., _C1]
 
 
 # ----------------------------------------------------------------------------- quaternions
@@ -110,8 +123,8 @@ def qrotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     v = np.asarray(v, dtype=float)
     w = q[..., :1]
     u = q[..., 1:]
-    t = 2.0 * np.cross(u, v)
-    return v + w * t + np.cross(u, t)
+    t = 2.0 * cross(u, v)
+    return v + w * t + cross(u, t)
 
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
@@ -340,10 +353,10 @@ def rotation_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     uu = u / np.where(degenerate, 1.0, nu)
     vv = v / np.where(degenerate, 1.0, nv)
     w = 1.0 + np.sum(uu * vv, axis=-1, keepdims=True)
-    q = np.concatenate([w, np.cross(uu, vv)], axis=-1)
+    q = np.concatenate([w, cross(uu, vv)], axis=-1)
     # Antiparallel: any axis perpendicular to u serves; pick it deterministically.
     basis = np.eye(3)[np.argmin(np.abs(uu), axis=-1)]
-    perp = np.cross(uu, basis)
+    perp = cross(uu, basis)
     perp = perp / np.maximum(np.linalg.norm(perp, axis=-1, keepdims=True), _EPS)
     half_turn = np.concatenate([np.zeros_like(w), perp], axis=-1)
     q = np.where(w < 1e-9, half_turn, q)

@@ -29,7 +29,7 @@ def _jacobian(ctx: Context, frames: np.ndarray) -> np.ndarray:
     axes_w = ctx.chain.axes_in_base(frames)
     origins = dq.translation(frames[:, :n])
     tip = dq.translation(frames[:, n])
-    lin = np.cross(axes_w, tip[:, None, :] - origins)
+    lin = dq.cross(axes_w, tip[:, None, :] - origins)
     return np.concatenate([lin, axes_w], axis=-1).transpose(0, 2, 1)
 
 
