@@ -8,11 +8,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import dq
-from ._kernels import Limits, z_quats
+from ._kernels import Limits, frame_points, z_quats
 from .chain import Chain
 
 Recorder = Callable[[str, np.ndarray, np.ndarray | None], None]
-"""``record(stage, frames (1, dof + 1, 8), z (1, dof, 2) or None)``: appends a trace row."""
+"""``record(stage, frames (1, dof + 1, 8), z (1, dof) or None)``: appends a trace row."""
 
 
 def axis_groups(
@@ -98,9 +98,25 @@ class Context:
         return self.chain.dof
 
     def frames(self, z: np.ndarray) -> np.ndarray:
-        """Joint frames and tip ``(N, dof + 1, 8)`` from half-angle pairs ``(N, dof, 2)``."""
+        """Joint frames and tip ``(N, dof + 1, 8)`` from half-angle pairs ``(N, dof)``."""
         return self.chain.frames_from_rotations(z_quats(z, self.chain.axes))
 
-    def base_points(self) -> np.ndarray:
-        """The base frame as points: origin and three axis points, ``(4, 3)``."""
-        return np.concatenate([np.zeros((1, 3)), self.scale * np.eye(3)], axis=0)
+    def points(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The points and axes the stages move, from frames ``(N, dof + 1, 8)``.
+
+        Points ``(N, dof + 8, 3)``: rows 0-3 the base frame (origin and three axis points at
+        ``scale``), row ``4 + j`` joint ``j``'s origin, row ``4 + dof`` the tip, rows
+        ``5 + dof ..`` the tip's three axis points. Axes ``(N, dof, 3)``: unit joint axes.
+        All in the base frame.
+        """
+        n = len(frames)
+        base = np.concatenate([np.zeros((1, 3)), self.scale * np.eye(3)], axis=0)
+        pts = np.concatenate(
+            [
+                np.broadcast_to(base, (n, 4, 3)),
+                dq.translation(frames),
+                frame_points(frames[:, -1], self.scale)[:, 1:],
+            ],
+            axis=1,
+        )
+        return pts, self.chain.axes_in_base(frames)

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import dq
 from ._context import Context, Recorder
-from ._kernels import aim, frame_points, rotate_about_frame, zconj, zmul
+from ._kernels import aim, frame_points, turn_matrix, turn_points
 
 __all__ = ["ccd_iteration"]
 
@@ -26,28 +26,23 @@ def ccd_iteration(
     target: np.ndarray,
     record: Recorder | None = None,
 ) -> np.ndarray:
-    """One CCD sweep for every row; updates ``z (N, dof, 2)`` in place, returns the frames."""
-    axes = ctx.chain.axes
+    """One CCD sweep for every row; updates ``z (N, dof)`` in place, returns the frames."""
     n = ctx.dof
     frames = ctx.frames(z)
+    origins = dq.translation(frames[:, :n])
+    axes = ctx.chain.axes_in_base(frames)  # a sweep from the tip never moves joints above j
     if ctx.orientation:
-        want = frame_points(target, ctx.scale)
+        have, want = frame_points(frames[:, n], ctx.scale), frame_points(target, ctx.scale)
     else:
+        have = dq.translation(frames[:, n])[:, None, :]
         want = dq.translation(target)[:, None, :]
     for j in reversed(range(n)):
-        frame_j = frames[:, j]
-        axis_w = dq.qrotate(frame_j[:, :4], axes[j])
-        origin = dq.translation(frame_j)
-        if ctx.orientation:
-            have = frame_points(frames[:, n], ctx.scale)
-        else:
-            have = dq.translation(frames[:, n])[:, None, :]
-        rho = aim(origin, axis_w, have, want, 1.0)
-        new = ctx.limits.clamp(zmul(z[:, j], rho), j)
-        delta = zmul(new, zconj(z[:, j]))
+        rho = aim(origins[:, j], axes[:, j], have, want)
+        new = ctx.limits.clamp(z[:, j] * rho, j)
+        turn = new * np.conj(z[:, j])
         z[:, j] = new
-        move_j = rotate_about_frame(frame_j, axes[j], delta)
-        frames[:, j:] = dq.mul(move_j[:, None, :], frames[:, j:])
+        have = turn_points(origins[:, j], turn_matrix(axes[:, j], turn), have)
+    frames = ctx.frames(z)
     if record is not None:
         record("sweep", frames, z)
     return frames

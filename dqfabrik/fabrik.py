@@ -42,7 +42,7 @@ import numpy as np
 
 from . import dq
 from ._context import Context, Recorder, axis_groups, wrist_joints
-from ._kernels import aim, frame_points, rotate_about_frame, zconj, zmul
+from ._kernels import aim, frame_points, turn_matrix, turn_points, turn_vectors
 
 __all__ = ["fabrik_iteration"]
 
@@ -54,63 +54,56 @@ def _forward(
     target: np.ndarray,
     joints: list[int],
     full_pose: bool,
-) -> np.ndarray:
-    """Stage 1 over ``joints`` (descending); updates ``z`` in place, returns the hanging frames."""
-    axes = ctx.chain.axes
+) -> tuple[np.ndarray, np.ndarray]:
+    """Stage 1 over ``joints`` (descending); updates ``z`` in place.
+
+    Returns the points of the hanging chain (layout of :meth:`Context.points`) and the pose of
+    its end effector.
+    """
     n = ctx.dof
-    old = dq.translation(frames[:, :n])
-    base_pts = ctx.base_points()
+    old, axes = ctx.points(frames)
     # Eq. (20)-(21): remember the base b; put the end effector on the target.
     if full_pose:
         move = dq.mul(target, dq.conj(frames[:, n]))
     else:
         move = dq.from_translation(dq.translation(target) - dq.translation(frames[:, n]))
-    hang = dq.mul(move[:, None, :], frames)
-    base = move
+    pts = dq.transform_point(move[:, None, :], old)
+    axes = dq.qrotate(move[:, None, :4], axes)
     for j in sorted(joints, reverse=True):
-        frame_j = hang[:, j]
-        axis_w = dq.qrotate(frame_j[:, :4], axes[j])
-        origin = dq.translation(frame_j)
-        # Points above joint j: joint origins 0..j-1 and the base frame's points.
-        src = np.concatenate(
-            [dq.translation(hang[:, :j]), dq.transform_point(base[:, None, :], base_pts)], axis=1
-        )
-        dst = np.concatenate([old[:, :j], np.broadcast_to(base_pts, (len(z), 4, 3))], axis=1)
-        rho = aim(origin, axis_w, src, dst, 1.0)
-        # Turning the upper part by rho about the axis is turning joint j by rho^-1.
-        new = ctx.limits.clamp(zmul(z[:, j], zconj(rho)), j)
-        delta = zmul(new, zconj(z[:, j]))
+        origin = pts[:, 4 + j]
+        axis = axes[:, j]
+        up = slice(0, 4 + j)  # the base frame's points and joint origins 0..j-1
+        rho = aim(origin, axis, pts[:, up], old[:, up])
+        # Turning the part above joint j by rho about its axis is turning joint j by rho^-1.
+        new = ctx.limits.clamp(z[:, j] * np.conj(rho), j)
+        turn = np.conj(new) * z[:, j]
         z[:, j] = new
-        move_j = rotate_about_frame(frame_j, axes[j], zconj(delta))
-        hang[:, :j] = dq.mul(move_j[:, None, :], hang[:, :j])
-        base = dq.mul(move_j, base)
-    return hang
+        rot = turn_matrix(axis, turn)
+        pts[:, up] = turn_points(origin, rot, pts[:, up])
+        axes[:, :j] = turn_vectors(rot, axes[:, :j])
+    return pts, dq.mul(move, frames[:, n])
 
 
 def _backward(
     ctx: Context, z: np.ndarray, goal: np.ndarray, joints: list[int], full_pose: bool
 ) -> np.ndarray:
-    """Stage 2 over ``joints`` (ascending) toward the forward stage's frames ``goal``."""
-    axes = ctx.chain.axes
+    """Stage 2 over ``joints`` (ascending) toward the forward stage's points ``goal``."""
     n = ctx.dof
     frames = ctx.frames(z)  # eq. (28): the base back at b, with the forward stage's rotations
-    goal_pts = dq.translation(goal)
-    if full_pose:
-        goal_pts = np.concatenate([goal_pts, frame_points(goal[:, n], ctx.scale)[:, 1:]], axis=1)
+    pts, axes = ctx.points(frames)
+    end = 8 + n if full_pose else 5 + n  # the tip's frame points only when orientation counts
     for j in sorted(joints):
-        frame_j = frames[:, j]
-        axis_w = dq.qrotate(frame_j[:, :4], axes[j])
-        origin = dq.translation(frame_j)
-        src = dq.translation(frames[:, j + 1 :])
-        if full_pose:
-            src = np.concatenate([src, frame_points(frames[:, n], ctx.scale)[:, 1:]], axis=1)
-        rho = aim(origin, axis_w, src, goal_pts[:, j + 1 :], 1.0)
-        new = ctx.limits.clamp(zmul(z[:, j], rho), j)  # eq. (29) with the stage 2 limit
-        delta = zmul(new, zconj(z[:, j]))
+        origin = pts[:, 4 + j]
+        axis = axes[:, j]
+        down = slice(5 + j, end)  # joint origins j+1.., the tip (and its frame points)
+        rho = aim(origin, axis, pts[:, down], goal[:, down])
+        new = ctx.limits.clamp(z[:, j] * rho, j)  # eq. (29) with the stage 2 limit
+        turn = new * np.conj(z[:, j])
         z[:, j] = new
-        move_j = rotate_about_frame(frame_j, axes[j], delta)  # eq. (30)-(31)
-        frames[:, j:] = dq.mul(move_j[:, None, :], frames[:, j:])
-    return frames
+        rot = turn_matrix(axis, turn)
+        pts[:, down] = turn_points(origin, rot, pts[:, down])  # eq. (30)-(31)
+        axes[:, j + 1 :] = turn_vectors(rot, axes[:, j + 1 :])
+    return ctx.frames(z)
 
 
 def _orientation(ctx: Context, z: np.ndarray, frames: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -123,23 +116,22 @@ def _orientation(ctx: Context, z: np.ndarray, frames: np.ndarray, target: np.nda
     attached at joint j: their best alignment is the swing, and when one of them lies along the
     joint axis (``|u| = 0``, eq. 38) the others still give the twist.
     """
-    axes = ctx.chain.axes
     n = ctx.dof
+    pts, axes = ctx.points(frames)
+    have = pts[:, 5 + n :] - pts[:, 4 + n : 5 + n]
     want = frame_points(target, ctx.scale)
     want = want[:, 1:] - want[:, :1]
+    zero = np.zeros((len(z), 3))
     for j in wrist_joints(ctx.chain):
-        frame_j = frames[:, j]
-        axis_w = dq.qrotate(frame_j[:, :4], axes[j])
-        origin = dq.translation(frame_j)
-        have = frame_points(frames[:, n], ctx.scale)
-        have = have[:, 1:] - have[:, :1]
-        rho = aim(origin, axis_w, origin[:, None] + have, origin[:, None] + want, 1.0)
-        new = ctx.limits.clamp(zmul(z[:, j], rho), j)
-        delta = zmul(new, zconj(z[:, j]))
-        z[:, j] = new
-        move_j = rotate_about_frame(frame_j, axes[j], delta)  # eq. (37)
-        frames[:, j:] = dq.mul(move_j[:, None, :], frames[:, j:])
-    return frames
+        axis = axes[:, j]
+        rho = aim(zero, axis, have, want)
+        new = ctx.limits.clamp(z[:, j] * rho, j)
+        turn = new * np.conj(z[:, j])
+        z[:, j] = new  # eq. (37)
+        rot = turn_matrix(axis, turn)
+        have = turn_vectors(rot, have)
+        axes[:, j + 1 :] = turn_vectors(rot, axes[:, j + 1 :])
+    return ctx.frames(z)
 
 
 def fabrik_iteration(
@@ -148,7 +140,7 @@ def fabrik_iteration(
     target: np.ndarray,
     record: Recorder | None = None,
 ) -> np.ndarray:
-    """One DQ-FABRIK iteration for every row; updates ``z (N, dof, 2)`` in place.
+    """One DQ-FABRIK iteration for every row; updates ``z (N, dof)`` in place.
 
     ``target (N, 8)``: unit DQs in the base frame. Returns the frames ``(N, dof + 1, 8)`` after
     the iteration. ``record`` (single solves only) is called after each stage.
@@ -163,10 +155,13 @@ def fabrik_iteration(
         passes = [list(range(ctx.dof))]
     frames = ctx.frames(z)
     for joints in passes:
-        hang = _forward(ctx, z, frames, target, joints, folded)
+        goal, hanging_tip = _forward(ctx, z, frames, target, joints, folded)
         if record is not None:
-            record("forward", hang, None)
-        frames = _backward(ctx, z, hang, joints, folded)
+            # The hanging chain is the chain of the new rotations, moved so its tip stays put.
+            shape = ctx.frames(z)
+            base = dq.mul(hanging_tip, dq.conj(shape[:, -1]))
+            record("forward", dq.mul(base[:, None, :], shape), None)
+        frames = _backward(ctx, z, goal, joints, folded)
         if record is not None:
             record("backward", frames, z)
     if paper_orientation:

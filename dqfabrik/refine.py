@@ -18,7 +18,7 @@ import numpy as np
 
 from . import dq
 from ._context import Context
-from ._kernels import pose_errors, zmul
+from ._kernels import pose_errors
 
 __all__ = ["dls_step"]
 
@@ -43,15 +43,16 @@ def _pose_residual(ctx: Context, frames: np.ndarray, target: np.ndarray) -> np.n
 
 
 def dls_step(
-    ctx: Context, z: np.ndarray, target: np.ndarray, lam: np.ndarray, cost: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """One Levenberg-Marquardt trial per row.
+    ctx: Context, z: np.ndarray, target: np.ndarray, lam: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One Levenberg-Marquardt trial per row, with damping ``lam (N,)`` (m).
 
-    ``lam (N,)`` is the damping (m), ``cost (N,)`` the current weighted squared error. Returns
-    the new ``z``, frames, ``lam`` and ``cost``: a step that lowers the cost is taken and the
-    damping relaxed; otherwise the row keeps its ``z`` and the damping grows.
+    Returns the new ``z``, its frames and the new damping: a step that lowers the weighted
+    squared pose error is taken and the damping relaxed; otherwise the row keeps its ``z`` and
+    the damping grows.
     """
     frames = ctx.frames(z)
+    cost = weighted_cost(ctx, frames, target)
     jac = _jacobian(ctx, frames)
     res = _pose_residual(ctx, frames, target)
     rows = 6 if ctx.orientation else 3
@@ -61,17 +62,15 @@ def dls_step(
     jjt = jac @ jac.transpose(0, 2, 1) + (lam**2)[:, None, None] * np.eye(rows)
     step = (jac.transpose(0, 2, 1) @ np.linalg.solve(jjt, res[..., None]))[..., 0]
     step = np.clip(step, -0.5, 0.5)
-    inc = np.stack([np.ones_like(step), 0.5 * step], axis=-1)
-    inc /= np.linalg.norm(inc, axis=-1, keepdims=True)
-    trial = zmul(z, inc)
-    trial = ctx.limits.clamp(trial, slice(None))
+    inc = 1.0 + 0.5j * step
+    trial = ctx.limits.clamp(z * (inc / np.abs(inc)))
     trial_frames = ctx.frames(trial)
     trial_cost = weighted_cost(ctx, trial_frames, target)
     better = trial_cost < cost
-    z_out = np.where(better[:, None, None], trial, z)
+    z_out = np.where(better[:, None], trial, z)
     frames_out = np.where(better[:, None, None], trial_frames, frames)
     lam_out = np.where(better, lam * 0.3, lam * 4.0)
-    return z_out, frames_out, np.clip(lam_out, 1e-6, 1e3), np.where(better, trial_cost, cost)
+    return z_out, frames_out, np.clip(lam_out, 1e-6, 1e3)
 
 
 def weighted_cost(ctx: Context, frames: np.ndarray, target: np.ndarray) -> np.ndarray:

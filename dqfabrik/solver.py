@@ -27,19 +27,23 @@ import numpy as np
 
 from . import dq
 from ._context import Context
-from ._kernels import angles_from_z, half_sine_to_angle, pose_errors, z_from_angles
+from ._kernels import half_sine_to_angle, pose_errors, z_from_angles
 from .ccd import ccd_iteration
 from .chain import Chain
 from .errors import DQFabrikError
 from .fabrik import fabrik_iteration
-from .refine import dls_step, weighted_cost
+from .refine import dls_step
 from .result import BatchResult, IKResult, Trace
 
 __all__ = ["solve", "solve_batch"]
 
 METHODS = ("fabrik", "ccd")
 DEFAULT_MAX_ITER = {"fabrik": 300, "ccd": 300}
-PATIENCE = 8
+PATIENCE = 8  # iterations without a 1% gain before an attempt (or its refine) has stalled
+SLOW_RATIO = 0.95  # an iteration that keeps more than this of the error is slow
+SLOW_PATIENCE = 3  # slow iterations in a row before refine takes over
+REFINE_NEAR = 20.0  # refine takes over within this many tolerances of the target
+REFINE_DAMPING = 0.05  # initial Levenberg-Marquardt damping (m)
 MAX_ATTEMPTS = 25
 
 
@@ -115,6 +119,8 @@ def _parse_q0(chain: Chain, q0: np.ndarray | None, n: int, limits: bool) -> np.n
 
 @dataclass
 class _TraceRows:
+    """Trace rows of a single solve, collected as lists and stacked at the end."""
+
     frames: list = field(default_factory=list)
     iteration: list = field(default_factory=list)
     stage: list = field(default_factory=list)
@@ -122,6 +128,49 @@ class _TraceRows:
     pos: list = field(default_factory=list)
     ori: list = field(default_factory=list)
     z: list = field(default_factory=list)
+    keep: list = field(default_factory=lambda: [0])  # rows of the answer's attempt, to the answer
+
+    def add(
+        self,
+        target: np.ndarray,
+        stage: str,
+        fr: np.ndarray,
+        zz: np.ndarray | None,
+        it: int,
+        att: int,
+    ) -> None:
+        p, s = pose_errors(fr[:, -1], target)
+        self.frames.append(fr[0].copy())
+        self.iteration.append(it)
+        self.stage.append(stage)
+        self.attempt.append(att)
+        self.pos.append(float(p[0]))
+        self.ori.append(float(s[0]))
+        self.z.append(None if zz is None else zz[0].copy())
+
+    def mark_answer(self) -> None:
+        """The answer is the current row: keep its attempt's rows up to here."""
+        start = max(i for i, st in enumerate(self.stage) if st in ("start", "restart"))
+        self.keep = list(range(start, len(self.stage)))
+
+
+@dataclass
+class _State:
+    """Per-target solver state, all arrays with a leading ``N``."""
+
+    z: np.ndarray  # current half-angle pairs (N, dof)
+    score: np.ndarray  # current error over tolerance (N,)
+    best_z: np.ndarray  # the answer so far, over all attempts
+    best_score: np.ndarray
+    attempt_best: np.ndarray  # best score of the current attempt (or of its refine phase)
+    prev_score: np.ndarray  # score after the previous iteration
+    stall: np.ndarray  # iterations without a 1% gain on attempt_best
+    slow: np.ndarray  # consecutive iterations that gained less than 5%
+    refining: np.ndarray  # bool: in the refine stage
+    lam: np.ndarray  # refine damping (m)
+    iters: np.ndarray
+    attempts: np.ndarray
+    done: np.ndarray
 
 
 def _run(
@@ -137,142 +186,140 @@ def _run(
     n_targets = len(targets)
     iterate = fabrik_iteration if method == "fabrik" else ccd_iteration
     rng = np.random.default_rng(seed)
-    lo = np.where(np.isfinite(chain.lower), chain.lower, -np.pi)
-    hi = np.where(np.isfinite(chain.upper), chain.upper, np.pi)
+    sample_lo = np.where(np.isfinite(chain.lower), chain.lower, -np.pi)
+    sample_hi = np.where(np.isfinite(chain.upper), chain.upper, np.pi)
 
-    z = ctx.limits.clamp(z_from_angles(q0), slice(None))
-    frames = ctx.frames(z)
-    pos, half_sin = pose_errors(frames[:, -1], targets)
-
-    def score(p: np.ndarray, s: np.ndarray) -> np.ndarray:
+    def score(frames: np.ndarray, tgt: np.ndarray) -> np.ndarray:
+        p, s = pose_errors(frames[:, -1], tgt)
         out = p / ctx.tol
         if ctx.orientation:
             out = np.maximum(out, s / ctx.half_sin_tol)
         return out
 
-    cur = score(pos, half_sin)
-    done = cur <= 1.0
-    iters = np.zeros(n_targets, dtype=np.int64)
-    attempts = np.ones(n_targets, dtype=np.int64)
-    best_score = cur.copy()  # over all attempts: the answer
-    best_z = z.copy()
-    attempt_best = cur.copy()
-    stall = np.zeros(n_targets, dtype=np.int64)
-    refining = np.zeros(n_targets, dtype=bool)
-    lam = np.full(n_targets, 1e-2)
-    cost = weighted_cost(ctx, frames, targets)
-
+    z = ctx.limits.clamp(z_from_angles(q0))
+    frames = ctx.frames(z)
+    sc = score(frames, targets)
+    st = _State(
+        z=z,
+        score=sc,
+        best_z=z.copy(),
+        best_score=sc.copy(),
+        attempt_best=sc.copy(),
+        prev_score=sc.copy(),
+        stall=np.zeros(n_targets, dtype=np.int64),
+        slow=np.zeros(n_targets, dtype=np.int64),
+        refining=np.zeros(n_targets, dtype=bool),
+        lam=np.full(n_targets, REFINE_DAMPING),
+        iters=np.zeros(n_targets, dtype=np.int64),
+        attempts=np.ones(n_targets, dtype=np.int64),
+        done=sc <= 1.0,
+    )
     rows = _TraceRows() if trace else None
-    best_rows = None  # (rows of the attempt holding the answer, cut at the answer)
-
-    def record(stage: str, fr: np.ndarray, zz: np.ndarray | None, it: int, att: int) -> None:
-        p, s = pose_errors(fr[:, -1], targets[:1])
-        rows.frames.append(fr[0].copy())
-        rows.iteration.append(it)
-        rows.stage.append(stage)
-        rows.attempt.append(att)
-        rows.pos.append(float(p[0]))
-        rows.ori.append(float(s[0]))
-        rows.z.append(None if zz is None else zz[0].copy())
-
     if trace:
-        record("start", frames, z, 0, 0)
-        best_rows = (list(range(1)), 0)
+        rows.add(targets, "start", frames, z, 0, 0)
 
     while True:
-        active = np.flatnonzero(~done & (iters < max_iter))
+        active = np.flatnonzero(~st.done & (st.iters < max_iter))
         if active.size == 0:
             break
-        za = z[active]
-        ta = targets[active]
-        ref = refining[active]
+        it_now, att_now = int(st.iters[active[0]]) + 1, int(st.attempts[active[0]]) - 1
         new_frames = np.empty((active.size, chain.dof + 1, 8))
-        main = np.flatnonzero(~ref)
+        main = active[~st.refining[active]]
+        polish = active[st.refining[active]]
         if main.size:
-            zm = za[main]
-            rec = None
-            if trace:
-                rec = partial(record, it=int(iters[0]) + 1, att=int(attempts[0]) - 1)
-            new_frames[main] = iterate(ctx, zm, ta[main], rec)
-            za[main] = zm
-        polish = np.flatnonzero(ref)
+            zm = st.z[main]
+            rec = partial(rows.add, targets[:1], it=it_now, att=att_now) if trace else None
+            new_frames[~st.refining[active]] = iterate(ctx, zm, targets[main], rec)
+            st.z[main] = zm
         if polish.size:
-            idx = active[polish]
-            zp, fp, lam[idx], cost[idx] = dls_step(ctx, za[polish], ta[polish], lam[idx], cost[idx])
-            za[polish] = zp
-            new_frames[polish] = fp
+            zp, fp, st.lam[polish] = dls_step(ctx, st.z[polish], targets[polish], st.lam[polish])
+            st.z[polish] = zp
+            new_frames[st.refining[active]] = fp
             if trace:
-                record("refine", fp, zp, int(iters[0]) + 1, int(attempts[0]) - 1)
-        z[active] = za
-        iters[active] += 1
-        p, s = pose_errors(new_frames[:, -1], ta)
-        sc = score(p, s)
-        cost[active[main]] = weighted_cost(ctx, new_frames[main], ta[main]) if main.size else 0
-        improved = sc < 0.99 * attempt_best[active]
-        attempt_best[active] = np.minimum(attempt_best[active], sc)
-        stall[active] = np.where(improved, 0, stall[active] + 1)
-        better = sc < best_score[active]
-        best_score[active] = np.where(better, sc, best_score[active])
-        best_z[active[better]] = za[better]
+                rows.add(targets, "refine", fp, zp, it_now, att_now)
+        st.iters[active] += 1
+        better = _bookkeep(st, active, score(new_frames, targets[active]), ctx.refine)
         if trace and better[0]:
-            best_rows = (list(range(_attempt_start(rows), len(rows.stage))), 0)
-        done[active] = sc <= 1.0
+            rows.mark_answer()
 
-        stalled = active[(stall[active] >= PATIENCE) & ~done[active]]
+        # Restart the attempts that stalled for good (refine, if on, has had its turn).
+        stalled = active[(st.stall[active] >= PATIENCE) & ~st.done[active]]
         if stalled.size:
-            to_refine = stalled[~refining[stalled]] if ctx.refine else stalled[:0]
-            refining[to_refine] = True
-            lam[to_refine] = 1e-2
-            stall[to_refine] = 0
-            restart = np.setdiff1d(stalled, to_refine)
-            restart = restart[(attempts[restart] < MAX_ATTEMPTS) & (iters[restart] < max_iter)]
-            if restart.size:
-                q_new = rng.uniform(lo, hi, size=(restart.size, chain.dof))
-                z[restart] = ctx.limits.clamp(z_from_angles(q_new), slice(None))
-                attempts[restart] += 1
-                refining[restart] = False
-                stall[restart] = 0
-                fr = ctx.frames(z[restart])
-                p, s = pose_errors(fr[:, -1], targets[restart])
-                attempt_best[restart] = score(p, s)
-                cost[restart] = weighted_cost(ctx, fr, targets[restart])
+            fresh_start = stalled[
+                (st.attempts[stalled] < MAX_ATTEMPTS) & (st.iters[stalled] < max_iter)
+            ]
+            st.done[np.setdiff1d(stalled, fresh_start)] = True
+            if fresh_start.size:
+                q_new = rng.uniform(sample_lo, sample_hi, size=(fresh_start.size, chain.dof))
+                st.z[fresh_start] = ctx.limits.clamp(z_from_angles(q_new))
+                fr = ctx.frames(st.z[fresh_start])
+                sc_new = score(fr, targets[fresh_start])
+                st.attempts[fresh_start] += 1
+                st.refining[fresh_start] = False
+                st.stall[fresh_start] = 0
+                st.slow[fresh_start] = 0
+                st.attempt_best[fresh_start] = sc_new
+                st.prev_score[fresh_start] = sc_new
                 if trace:
-                    record("restart", fr, z[restart], int(iters[0]), int(attempts[0]) - 1)
-            exhausted = np.setdiff1d(np.setdiff1d(stalled, to_refine), restart)
-            done[exhausted] = True
+                    rows.add(
+                        targets,
+                        "restart",
+                        fr,
+                        st.z[fresh_start],
+                        int(st.iters[0]),
+                        int(st.attempts[0]) - 1,
+                    )
 
-    q = angles_from_z(best_z, ctx.limits, q0)
-    frames = ctx.frames(best_z)
+    q = ctx.limits.angles(st.best_z, q0)
+    frames = ctx.frames(st.best_z)
     pos, half_sin = pose_errors(frames[:, -1], targets)
     result = BatchResult(
         q=q,
-        converged=score(pos, half_sin) <= 1.0,
-        iterations=iters,
+        converged=score(frames, targets) <= 1.0,
+        iterations=st.iters,
         position_error=pos,
         orientation_error=half_sine_to_angle(half_sin),
-        attempts=attempts,
-        limited=ctx.limits.at_limit(best_z),
+        attempts=st.attempts,
+        limited=ctx.limits.at_limit(st.best_z),
     )
-    tr = None
-    if trace:
-        tr = _finish_trace(ctx, rows, best_rows[0], q0[0])
+    tr = _finish_trace(ctx, rows, q0[0]) if trace else None
     return result, tr
 
 
-def _attempt_start(rows: _TraceRows) -> int:
-    """Index of the first row of the current attempt (its start or restart row)."""
-    for i in range(len(rows.stage) - 1, -1, -1):
-        if rows.stage[i] in ("start", "restart"):
-            return i
-    return 0
+def _bookkeep(st: _State, active: np.ndarray, sc: np.ndarray, refine: bool) -> np.ndarray:
+    """Update the answer, convergence, stall counters and the switch to refine; returns which
+    of ``active`` improved on their answer."""
+    better = sc < st.best_score[active]
+    st.best_score[active] = np.where(better, sc, st.best_score[active])
+    st.best_z[active[better]] = st.z[active[better]]
+    st.done[active] = sc <= 1.0
+    improved = sc < 0.99 * st.attempt_best[active]
+    st.attempt_best[active] = np.minimum(st.attempt_best[active], sc)
+    st.stall[active] = np.where(improved, 0, st.stall[active] + 1)
+    st.slow[active] = np.where(sc > SLOW_RATIO * st.prev_score[active], st.slow[active] + 1, 0)
+    st.prev_score[active] = sc
+    if refine:
+        # Hand over to refine once the main method is close or slowing down (it closes the
+        # last part of the error by a constant factor per iteration), or has stalled.
+        main = ~st.refining[active] & ~st.done[active]
+        switch = main & (
+            (sc < REFINE_NEAR) | (st.slow[active] >= SLOW_PATIENCE) | (st.stall[active] >= PATIENCE)
+        )
+        idx = active[switch]
+        st.refining[idx] = True
+        st.lam[idx] = REFINE_DAMPING
+        st.stall[idx] = 0
+        st.attempt_best[idx] = sc[switch]
+    return better
 
 
-def _finish_trace(ctx: Context, rows: _TraceRows, keep: list[int], near: np.ndarray) -> Trace:
+def _finish_trace(ctx: Context, rows: _TraceRows, near: np.ndarray) -> Trace:
     dof = ctx.dof
+    keep = rows.keep
     qs = np.full((len(keep), dof), np.nan)
     for out, i in enumerate(keep):
         if rows.z[i] is not None:
-            qs[out] = angles_from_z(rows.z[i][None], ctx.limits, near[None])[0]
+            qs[out] = ctx.limits.angles(rows.z[i][None], near[None])[0]
     return Trace(
         frames=np.array([rows.frames[i] for i in keep]),
         iteration=np.array([rows.iteration[i] for i in keep], dtype=np.int64),
