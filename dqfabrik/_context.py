@@ -38,17 +38,17 @@ def axis_groups(
 
 
 def wrist_joints(chain: Chain) -> np.ndarray:
-    """The joints Algorithm 2 (orientation control) turns: the last three of a 5+ DOF chain.
+    """The joints Algorithm 2 (orientation control) turns in the paper's method.
 
-    The paper gives the last three joints of a 6-DOF arm. The same choice serves the shipped
-    offset-wrist (UR5) and 7-DOF arms: their last three axes span all orientations near every
-    pose that is not a wrist singularity, and the remaining joints keep the position. Chains of
-    fewer than five joints cannot set orientation independently of position; there all joints
-    serve position and orientation is left to the folded passes (or not controlled).
+    The paper gives the last three joints of a 6-DOF arm, and "joint n-1" in general. Here:
+    the last three joints of a chain of six or more (a 7-DOF arm keeps four for position), the
+    last ``dof - 3`` of a 4- or 5-DOF chain, and the last joint of a smaller one, so that at
+    least three joints (or all but one) serve position. The shipped offset-wrist arm (UR5)
+    gets its last three as well: their axes span all orientations away from wrist
+    singularities, as a spherical wrist's do.
     """
-    if chain.dof < 5:
-        return np.zeros(0, dtype=np.intp)
-    return np.arange(chain.dof - 3, chain.dof)
+    k = 3 if chain.dof >= 6 else max(1, chain.dof - 3)
+    return np.arange(chain.dof - k, chain.dof)
 
 
 @dataclass(frozen=True)

@@ -38,3 +38,40 @@ def joint_samples(chain, rng: np.random.Generator, n: int) -> np.ndarray:
     lo = np.maximum(chain.lower, -np.pi)
     hi = np.minimum(chain.upper, np.pi)
     return rng.uniform(lo, hi, size=(n, chain.dof))
+
+
+class ReferenceFK:
+    """Tip poses by yourdfpy, an FK independent of dqfabrik's, for checking solver claims."""
+
+    def __init__(self, chain, urdf_path) -> None:
+        import yourdfpy
+
+        self.chain = chain
+        self.urdf = yourdfpy.URDF.load(str(urdf_path), load_meshes=False)
+        names = self.urdf.actuated_joint_names
+        self._index = [names.index(n) for n in chain.joint_names]
+        self._cfg = np.zeros(len(names))
+
+    def tip(self, q: np.ndarray) -> np.ndarray:
+        """``(4, 4)`` tip pose in the base frame for one joint vector."""
+        cfg = self._cfg.copy()
+        cfg[self._index] = q
+        self.urdf.update_cfg(cfg)
+        return self.urdf.get_transform(
+            frame_to=self.chain.tip_link, frame_from=self.chain.base_link
+        )
+
+    def errors(self, qs: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Position (m) and orientation (rad) errors of ``qs (N, dof)`` against ``(N, 4, 4)``
+        or ``(N, 3)`` targets; orientation error is 0 for position targets."""
+        pos, ori = [], []
+        for q, t in zip(qs, targets):
+            T = self.tip(q)
+            if t.shape == (3,):
+                pos.append(np.linalg.norm(T[:3, 3] - t))
+                ori.append(0.0)
+                continue
+            pos.append(np.linalg.norm(T[:3, 3] - t[:3, 3]))
+            cos = (np.trace(T[:3, :3].T @ t[:3, :3]) - 1) / 2
+            ori.append(np.arccos(np.clip(cos, -1, 1)))
+        return np.array(pos), np.array(ori)

@@ -1,0 +1,289 @@
+"""FABRIK and CCD: targets made by FK are reached (checked with yourdfpy), limits hold, bad
+input is refused, and the edge cases the paper leaves open end cleanly."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import dqfabrik
+from dqfabrik import DQFabrikError, dq
+from tests.helpers import ReferenceFK, joint_samples
+
+ARMS = ["planar3", "puma560", "kuka_kr_z5", "kuka_kr_y5", "ur5", "iiwa7"]
+FULL_POSE_ARMS = ["puma560", "kuka_kr_z5", "kuka_kr_y5", "ur5", "iiwa7"]
+MM, DEG = 1e-3, np.radians(1.0)
+
+
+def fk_targets(name: str, n: int, seed: int):
+    chain = dqfabrik.robots.load(name)
+    qs = joint_samples(chain, np.random.default_rng(seed), n)
+    return chain, chain.fk(qs)
+
+
+def check(name, chain, res, targets):
+    """Success flags judged by yourdfpy's FK of the returned q, and limits held."""
+    assert np.all(np.isfinite(res.q))
+    assert np.all(res.q >= chain.lower - 1e-9) and np.all(res.q <= chain.upper + 1e-9)
+    pos, ori = ReferenceFK(chain, dqfabrik.robots.path(name)).errors(res.q, targets)
+    np.testing.assert_allclose(pos, res.position_error, atol=1e-9)
+    if targets.ndim == 3:
+        np.testing.assert_allclose(ori, res.orientation_error, atol=1e-6)
+    return pos, ori
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_fabrik_position_only_reaches_99_percent(name):
+    """Position-only FABRIK reaches at least 99% of FK targets within 1 mm, limits held."""
+    chain, T = fk_targets(name, 200, seed=1)
+    res = dqfabrik.solve_batch(chain, T[:, :3, 3])
+    pos, _ = check(name, chain, res, T[:, :3, 3])
+    assert np.mean(pos < MM) >= 0.99
+
+
+@pytest.mark.parametrize("name", FULL_POSE_ARMS)
+def test_fabrik_full_pose_reaches_95_percent(name):
+    """Full-pose FABRIK reaches at least 95% of FK targets within 1 mm and 1 degree."""
+    chain, T = fk_targets(name, 100, seed=2)
+    res = dqfabrik.solve_batch(chain, T)
+    pos, ori = check(name, chain, res, T)
+    assert np.mean((pos < MM) & (ori < DEG)) >= 0.95
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_ccd_position_only_reaches_95_percent(name):
+    """Position-only CCD reaches at least 95% of FK targets within 1 mm, limits held."""
+    chain, T = fk_targets(name, 100, seed=3)
+    res = dqfabrik.solve_batch(chain, T[:, :3, 3], method="ccd")
+    pos, _ = check(name, chain, res, T[:, :3, 3])
+    assert np.mean(pos < MM) >= 0.95
+
+
+@pytest.mark.parametrize("name", ["puma560", "iiwa7"])
+def test_paper_only_method_still_reaches_targets(name):
+    """The paper-only FABRIK (no refine, Algorithm 2 for orientation) reaches most targets."""
+    chain, T = fk_targets(name, 60, seed=4)
+    res = dqfabrik.solve_batch(chain, T[:, :3, 3], refine=False, fold_orientation=False)
+    pos, _ = check(name, chain, res, T[:, :3, 3])
+    assert np.mean(pos < MM) >= 0.95
+    res = dqfabrik.solve_batch(chain, T, refine=False, fold_orientation=False)
+    pos, ori = check(name, chain, res, T)
+    assert np.mean((pos < MM) & (ori < DEG)) >= 0.85
+
+
+@pytest.mark.parametrize("name", ["kuka_kr_z5", "kuka_kr_y5", "puma560"])
+@pytest.mark.parametrize("method", ["fabrik", "ccd"])
+def test_figure_7_target_rotated_90_degrees_about_z(name, method):
+    """The paper's Figure 7 case: the end effector, turned 90 degrees about z from its home
+    orientation at a point below and behind its home position, is reached in position and
+    orientation."""
+    chain = dqfabrik.robots.load(name)
+    home = chain.fk(chain.default_q())
+    target = np.eye(4)
+    target[:3, :3] = dq.quat_to_matrix(dq.from_axis_angle(np.array([0, 0, 1.0]), np.pi / 2))
+    target[:3, :3] = target[:3, :3] @ home[:3, :3]
+    target[:3, 3] = home[:3, 3] * [0.8, 1.0, 0.8]
+    res = dqfabrik.solve(chain, target, method=method)
+    pos, ori = ReferenceFK(chain, dqfabrik.robots.path(name)).errors(res.q[None], target[None])
+    assert res.converged
+    assert pos[0] < MM and ori[0] < DEG
+
+
+def test_single_solve_is_a_batch_of_one():
+    """solve() and solve_batch() on one target give the same answer."""
+    chain, T = fk_targets("ur5", 1, seed=5)
+    one = dqfabrik.solve(chain, T[0])
+    batch = dqfabrik.solve_batch(chain, T)
+    np.testing.assert_allclose(one.q, batch.q[0], atol=1e-12)
+    assert one.iterations == batch.iterations[0]
+
+
+def test_target_already_reached_takes_zero_iterations():
+    """Starting on the target costs no iteration, for both methods."""
+    chain = dqfabrik.robots.load("puma560")
+    q0 = chain.default_q() + 0.2
+    for method in ("fabrik", "ccd"):
+        res = dqfabrik.solve(chain, chain.fk(q0), method=method, q0=q0, trace=True)
+        assert res.iterations == 0 and res.converged
+        assert len(res.trace) == 1 and res.trace.stage[0] == "start"
+        np.testing.assert_allclose(res.q, q0, atol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["fabrik", "ccd"])
+@pytest.mark.parametrize("kw", [{}, {"refine": False, "fold_orientation": False}])
+def test_trace_is_well_formed(method, kw):
+    """Traces are stacked arrays of one length; FABRIK has forward (NaN q) and backward rows;
+    configuration rows match FK of their q; the last row's errors are the result's."""
+    chain, T = fk_targets("kuka_kr_y5", 1, seed=6)
+    res = dqfabrik.solve(chain, T[0], method=method, trace=True, **kw)
+    tr = res.trace
+    S = len(tr)
+    assert S >= 2
+    assert tr.frames.shape == (S, chain.dof + 1, 8)
+    for arr in (tr.iteration, tr.stage, tr.attempt, tr.position_error, tr.orientation_error):
+        assert arr.shape == (S,)
+    assert tr.q.shape == (S, chain.dof)
+    assert np.all(np.diff(tr.iteration) >= 0)
+    assert tr.position_error[-1] == pytest.approx(res.position_error, abs=1e-12)
+    assert tr.orientation_error[-1] == pytest.approx(res.orientation_error, abs=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(tr.frames[..., :4], axis=-1), 1.0, atol=1e-9)
+    configs = ~np.isnan(tr.q).any(axis=1)
+    np.testing.assert_allclose(
+        chain.frames(tr.q[configs])[..., -1, :4] ** 2,
+        tr.frames[configs][..., -1, :4] ** 2,
+        atol=1e-9,
+    )
+    stages = set(tr.stage.tolist())
+    if method == "fabrik":
+        assert {"forward", "backward"} <= stages
+        assert np.all(np.isnan(tr.q[tr.stage == "forward"]))
+        assert np.all(configs[tr.stage == "backward"])
+        if kw:
+            assert "orientation" in stages and "refine" not in stages
+    else:
+        assert "sweep" in stages and "forward" not in stages
+
+
+def test_forward_stage_hangs_the_chain_from_the_target():
+    """After a full-pose forward stage the tip is on the target and the base has moved."""
+    chain, T = fk_targets("puma560", 1, seed=7)
+    res = dqfabrik.solve(chain, T[0], trace=True, refine=False)
+    fwd = res.trace.frames[res.trace.stage == "forward"][0]
+    np.testing.assert_allclose(dq.to_matrix(fwd[-1]), T[0], atol=1e-9)
+    start = res.trace.frames[0]
+    assert np.linalg.norm(dq.translation(fwd[0]) - dq.translation(start[0])) > 1e-3
+
+
+def test_no_trigonometry_inside_the_iterations(monkeypatch):
+    """FABRIK, CCD and refine iterations call no trigonometric function (the paper's claim)."""
+    import dqfabrik.ccd as ccd_mod
+    import dqfabrik.fabrik as fabrik_mod
+    import dqfabrik.refine as refine_mod
+    import dqfabrik.solver as solver_mod
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("trigonometric call inside an iteration")
+
+    def guard(fn):
+        def wrapped(*args, **kwargs):
+            with monkeypatch.context() as m:
+                for name in (
+                    "sin",
+                    "cos",
+                    "tan",
+                    "arcsin",
+                    "arccos",
+                    "arctan",
+                    "arctan2",
+                    "angle",
+                    "exp",
+                ):
+                    m.setattr(np, name, forbidden)
+                return fn(*args, **kwargs)
+
+        return wrapped
+
+    monkeypatch.setattr(solver_mod, "fabrik_iteration", guard(fabrik_mod.fabrik_iteration))
+    monkeypatch.setattr(solver_mod, "ccd_iteration", guard(ccd_mod.ccd_iteration))
+    monkeypatch.setattr(solver_mod, "dls_step", guard(refine_mod.dls_step))
+    chain, T = fk_targets("iiwa7", 3, seed=8)
+    for kw in ({}, {"method": "ccd"}, {"fold_orientation": False}):
+        res = dqfabrik.solve_batch(chain, T, **kw)
+        assert res.iterations.sum() > 0
+
+
+@pytest.mark.parametrize("method", ["fabrik", "ccd"])
+def test_unreachable_target_ends_cleanly(method):
+    """A target beyond reach: finite errors, converged False, limits held, tip pointing at it."""
+    chain = dqfabrik.robots.load("ur5")
+    far = np.array([3.0, 1.0, 0.5])
+    res = dqfabrik.solve(chain, far, method=method, trace=True)
+    assert not res.converged
+    assert np.isfinite(res.position_error) and np.all(np.isfinite(res.q))
+    assert np.all(np.isfinite(res.trace.frames))
+    assert res.position_error > np.linalg.norm(far) - chain.reach - 1e-6
+    assert np.all(res.q >= chain.lower) and np.all(res.q <= chain.upper)
+    # As close as the arm gets: near its full reach from the shoulder, toward the target.
+    assert res.position_error < np.linalg.norm(far) - 0.5 * chain.reach
+
+
+@pytest.mark.parametrize("method", ["fabrik", "ccd"])
+@pytest.mark.parametrize("name", ["puma560", "iiwa7", "scara"])
+def test_target_on_the_base_and_stretched_arm(method, name):
+    """A target at the base origin and a fully stretched pose: no NaN, no exception."""
+    chain = dqfabrik.robots.load(name)
+    res = dqfabrik.solve(chain, np.zeros(3), method=method, trace=True)
+    assert np.isfinite(res.position_error) and np.all(np.isfinite(res.trace.frames))
+    assert res.converged == (res.position_error <= 1e-3)
+    stretched = chain.fk(np.clip(np.zeros(chain.dof), chain.lower, chain.upper))
+    res = dqfabrik.solve(chain, stretched, method=method, q0=chain.default_q())
+    assert res.converged and res.iterations == 0
+    res = dqfabrik.solve(chain, stretched[:3, 3] * 1.0001, method=method)
+    assert np.isfinite(res.position_error)
+
+
+def test_limits_off_may_leave_the_range_but_on_never_does():
+    """With limits=False the solver may use angles outside the range; with limits=True never."""
+    chain, T = fk_targets("puma560", 40, seed=9)
+    on = dqfabrik.solve_batch(chain, T[:, :3, 3], limits=True)
+    assert np.all(on.q >= chain.lower - 1e-12) and np.all(on.q <= chain.upper + 1e-12)
+    off = dqfabrik.solve_batch(chain, T[:, :3, 3], limits=False)
+    assert np.all(np.isfinite(off.q))
+    assert off.converged.mean() >= 0.95
+
+
+@pytest.mark.parametrize(
+    "target, match",
+    [
+        (np.array([0.1, np.nan, 0.2]), "NaN"),
+        (np.array([0.1, 0.2]), r"got shape \(2,\)"),
+        (np.eye(3), r"got shape \(3, 3\)"),
+        (2 * np.eye(4), "rigid transform"),
+        (np.ones(8), "unit dual quaternion"),
+        (np.full((4, 4), np.inf), "NaN or inf"),
+    ],
+)
+def test_bad_targets_are_refused(target, match):
+    """Non-finite targets and wrong shapes raise DQFabrikError saying what they got."""
+    chain = dqfabrik.robots.load("puma560")
+    with pytest.raises(DQFabrikError, match=match):
+        dqfabrik.solve(chain, target)
+
+
+def test_bad_options_and_q0_are_refused():
+    """A q0 of the wrong length or outside the limits, and bad options, raise clearly."""
+    chain = dqfabrik.robots.load("puma560")
+    t = np.array([0.3, 0.2, 0.8])
+    with pytest.raises(DQFabrikError, match=r"shape \(5,\)"):
+        dqfabrik.solve(chain, t, q0=np.zeros(5))
+    with pytest.raises(DQFabrikError, match="outside the joint limits at joint 'joint_2'"):
+        dqfabrik.solve(chain, t, q0=np.array([0, 5.0, 0, 0, 0, 0]))
+    with pytest.raises(DQFabrikError, match="NaN"):
+        dqfabrik.solve(chain, t, q0=np.array([0, np.nan, 0, 0, 0, 0]))
+    with pytest.raises(DQFabrikError, match="method"):
+        dqfabrik.solve(chain, t, method="jacobian")
+    with pytest.raises(DQFabrikError, match="tol"):
+        dqfabrik.solve(chain, t, tol=0)
+    with pytest.raises(DQFabrikError, match=r"\(N, 4, 4\), \(N, 8\) or \(N, 3\)"):
+        dqfabrik.solve_batch(chain, t)
+    with pytest.raises(DQFabrikError, match=r"q0 must have shape"):
+        dqfabrik.solve_batch(chain, np.tile(t, (3, 1)), q0=np.zeros((2, 6)))
+    res = dqfabrik.solve(chain, t, q0=np.array([0, 5.0, 0, 0, 0, 0]), limits=False)
+    assert np.isfinite(res.position_error)
+
+
+def test_dual_quaternion_target_equals_matrix_target():
+    """An (8,) unit DQ target means the same as its (4, 4) matrix."""
+    chain, T = fk_targets("ur5", 1, seed=10)
+    a = dqfabrik.solve(chain, T[0])
+    b = dqfabrik.solve(chain, dq.from_matrix(T[0]))
+    np.testing.assert_allclose(a.q, b.q, atol=1e-9)
+
+
+def test_restarts_are_seeded():
+    """The same seed gives the same answer; attempts and iterations add up over restarts."""
+    chain, T = fk_targets("iiwa7", 30, seed=11)
+    a = dqfabrik.solve_batch(chain, T, seed=3)
+    b = dqfabrik.solve_batch(chain, T, seed=3)
+    np.testing.assert_array_equal(a.q, b.q)
+    assert np.all(a.attempts >= 1) and np.all(a.iterations >= 0)
