@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -51,10 +51,12 @@ class IKResult:
         iterations: iterations used over all attempts (a FABRIK forward + backward pass, a CCD
             sweep, or a refine step each count one); 0 if the start already met the target.
         position_error: final tip-to-target distance (m).
-        orientation_error: final orientation error (rad); 0 when orientation is not controlled.
+        orientation_error: final angle between tip and target orientation (rad), reported even
+            when orientation is not controlled; 0 for position-only targets.
         attempts: how many starts were tried (1 = only ``q0``).
         limited: ``(dof,)`` bool, joints that ended on a limit.
-        trace: the steps of the final attempt (and the start row), or ``None``.
+        trace: the steps of the attempt that gave the answer (the last attempt when the solve
+            converged), from its start row to the answer, or ``None``.
     """
 
     q: np.ndarray
@@ -64,7 +66,7 @@ class IKResult:
     orientation_error: float
     attempts: int
     limited: np.ndarray
-    trace: Trace | None = None
+    trace: Trace | None = field(default=None, repr=False)
 
 
 @dataclass(frozen=True)
