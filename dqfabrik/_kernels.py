@@ -111,6 +111,13 @@ class Limits:
         rel = z * np.conj(self.mid)
         return self.limited & (np.abs(rel.real) <= self.cos_half + tol)
 
+    def side(self, z: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+        """``(N, dof)``: +1 for joints on their upper limit, -1 on their lower, else 0."""
+        rel = z * np.conj(self.mid)
+        rel = np.where(rel.real < 0, -rel, rel)
+        on = self.limited & (rel.real <= self.cos_half + tol)
+        return np.where(on, np.sign(rel.imag), 0.0)
+
     def angles(self, z: np.ndarray, near: np.ndarray) -> np.ndarray:
         """Joint angles ``(N, dof)`` (rad) of pairs ``z``: one ``atan2`` per joint.
 

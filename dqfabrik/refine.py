@@ -42,6 +42,13 @@ def _pose_residual(ctx: Context, frames: np.ndarray, target: np.ndarray) -> np.n
     return np.concatenate([dp, 2.0 * rel[:, 1:]], axis=-1)
 
 
+def _damped_step(jac: np.ndarray, res: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """``J^T (J J^T + lam^2 I)^-1 res`` per row."""
+    rows = jac.shape[1]
+    jjt = jac @ jac.transpose(0, 2, 1) + (lam**2)[:, None, None] * np.eye(rows)
+    return (jac.transpose(0, 2, 1) @ np.linalg.solve(jjt, res[..., None]))[..., 0]
+
+
 def dls_step(
     ctx: Context, z: np.ndarray, target: np.ndarray, lam: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -59,8 +66,12 @@ def dls_step(
     weight = np.array([1.0, 1.0, 1.0, ctx.scale, ctx.scale, ctx.scale])[:rows]
     jac = jac[:, :rows] * weight[None, :, None]
     res = res[:, :rows] * weight
-    jjt = jac @ jac.transpose(0, 2, 1) + (lam**2)[:, None, None] * np.eye(rows)
-    step = (jac.transpose(0, 2, 1) @ np.linalg.solve(jjt, res[..., None]))[..., 0]
+    step = _damped_step(jac, res, lam)
+    # A joint on a limit that the step pushes outward cannot follow: solve again without it,
+    # so the other joints do not count on its motion.
+    blocked = ctx.limits.side(z) * step > 0
+    if np.any(blocked):
+        step = _damped_step(jac * ~blocked[:, None, :], res, lam) * ~blocked
     step = np.clip(step, -0.5, 0.5)
     inc = 1.0 + 0.5j * step
     trial = ctx.limits.clamp(z * (inc / np.abs(inc)))

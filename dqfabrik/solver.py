@@ -214,6 +214,12 @@ def _run(
         attempts=np.ones(n_targets, dtype=np.int64),
         done=sc <= 1.0,
     )
+    # Gap in the paper (unreachable targets): a target farther from the first joint than the
+    # sum of the link lengths is out of reach for every configuration. It gets one attempt
+    # (the arm stretches toward it) instead of restarts that cannot help.
+    shoulder = dq.translation(chain.offsets[0])
+    far = np.linalg.norm(dq.translation(targets) - shoulder, axis=-1) > chain.reach + ctx.tol
+    max_attempts = np.where(far, 1, MAX_ATTEMPTS)
     rows = _TraceRows() if trace else None
     if trace:
         rows.add(targets, "start", frames, z, 0, 0)
@@ -246,7 +252,7 @@ def _run(
         stalled = active[(st.stall[active] >= PATIENCE) & ~st.done[active]]
         if stalled.size:
             fresh_start = stalled[
-                (st.attempts[stalled] < MAX_ATTEMPTS) & (st.iters[stalled] < max_iter)
+                (st.attempts[stalled] < max_attempts[stalled]) & (st.iters[stalled] < max_iter)
             ]
             st.done[np.setdiff1d(stalled, fresh_start)] = True
             if fresh_start.size:
