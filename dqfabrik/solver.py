@@ -159,7 +159,6 @@ class _State:
     """Per-target solver state, all arrays with a leading ``N``."""
 
     z: np.ndarray  # current half-angle pairs (N, dof)
-    score: np.ndarray  # current error over tolerance (N,)
     best_z: np.ndarray  # the answer so far, over all attempts
     best_score: np.ndarray
     attempt_best: np.ndarray  # best score of the current attempt (or of its refine phase)
@@ -201,7 +200,6 @@ def _run(
     sc = score(frames, targets)
     st = _State(
         z=z,
-        score=sc,
         best_z=z.copy(),
         best_score=sc.copy(),
         attempt_best=sc.copy(),
