@@ -153,6 +153,8 @@ def fabrik_iteration(
         passes = axis_groups(ctx.chain, np.array(position_joints))
     else:
         passes = [list(range(ctx.dof))]
+    # Beyond the paper, the folded passes are named stages of their own in the trace.
+    fwd, bwd = ("forward-pose", "backward-pose") if folded else ("forward", "backward")
     frames = ctx.frames(z)
     for joints in passes:
         goal, hanging_tip = _forward(ctx, z, frames, target, joints, folded)
@@ -160,10 +162,10 @@ def fabrik_iteration(
             # The hanging chain is the chain of the new rotations, moved so its tip stays put.
             shape = ctx.frames(z)
             base = dq.mul(hanging_tip, dq.conj(shape[:, -1]))
-            record("forward", dq.mul(base[:, None, :], shape), None)
+            record(fwd, dq.mul(base[:, None, :], shape), None)
         frames = _backward(ctx, z, goal, joints, folded)
         if record is not None:
-            record("backward", frames, z)
+            record(bwd, frames, z)
     if paper_orientation:
         frames = _orientation(ctx, z, frames, target)
         if record is not None:

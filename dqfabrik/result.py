@@ -19,8 +19,11 @@ class Trace:
             base has left its place: draw those rows as a skeleton.
         iteration: ``(S,)`` the iteration the step belongs to (0 for the start), counted over
             all attempts.
-        stage: ``(S,)`` strings: ``"start"``, ``"forward"``, ``"backward"``, ``"orientation"``
-            (FABRIK), ``"sweep"`` (CCD), ``"refine"`` (the optional polish), ``"restart"``.
+        stage: ``(S,)`` strings: ``"start"``; FABRIK's ``"forward"``, ``"backward"`` and
+            ``"orientation"`` (the paper's Algorithm 1 and 2), or ``"forward-pose"`` and
+            ``"backward-pose"`` when the target's frame is carried through both stages
+            (``fold_orientation``, beyond the paper); CCD's ``"sweep"``; ``"refine"`` (the
+            optional polish, beyond the paper); ``"restart"`` (a new attempt's start).
         attempt: ``(S,)`` which attempt (0 = from ``q0``, then seeded restarts).
         position_error: ``(S,)`` distance from tip to target (m).
         orientation_error: ``(S,)`` angle between tip and target orientation (rad); 0 when

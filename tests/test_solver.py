@@ -135,9 +135,10 @@ def test_trace_is_well_formed(method, kw):
     )
     stages = set(tr.stage.tolist())
     if method == "fabrik":
-        assert {"forward", "backward"} <= stages
-        assert np.all(np.isnan(tr.q[tr.stage == "forward"]))
-        assert np.all(configs[tr.stage == "backward"])
+        fwd, bwd = ("forward", "backward") if kw else ("forward-pose", "backward-pose")
+        assert {fwd, bwd} <= stages
+        assert np.all(np.isnan(tr.q[tr.stage == fwd]))
+        assert np.all(configs[tr.stage == bwd])
         if kw:
             assert "orientation" in stages and "refine" not in stages
     else:
@@ -148,7 +149,7 @@ def test_forward_stage_hangs_the_chain_from_the_target():
     """After a full-pose forward stage the tip is on the target and the base has moved."""
     chain, T = fk_targets("puma560", 1, seed=7)
     res = dqfabrik.solve(chain, T[0], trace=True, refine=False)
-    fwd = res.trace.frames[res.trace.stage == "forward"][0]
+    fwd = res.trace.frames[res.trace.stage == "forward-pose"][0]
     np.testing.assert_allclose(dq.to_matrix(fwd[-1]), T[0], atol=1e-9)
     start = res.trace.frames[0]
     assert np.linalg.norm(dq.translation(fwd[0]) - dq.translation(start[0])) > 1e-3
