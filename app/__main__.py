@@ -1,0 +1,81 @@
+"""dqfabrik visualiser: drag a target, watch DQ FABRIK and CCD solve, step by step.
+
+Serves a viser app (default http://127.0.0.1:8080) showing a URDF serial arm with its real
+geometry. Every browser tab gets its own session:
+
+* a target gizmo (and typed pose fields) that the selected solver follows on every move;
+* ghosts of every iteration and skeletons of FABRIK's forward and backward stages;
+* a step slider with play/pause and a sentence on what each step does (the paper's equations);
+* error curves (log scale), a FABRIK-vs-CCD compare mode, solver settings, robot switching;
+* the paper's Figure 6 circle demo with end-effector trails.
+
+Nothing is fetched from the internet, by the server or the page.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import viser
+
+from .robot import RobotSpec, load_robot, shipped_specs, spec_from_arg
+from .scene import camera_pose
+from .session import Session
+
+__all__ = ["create_app", "main"]
+
+
+def create_app(
+    server: viser.ViserServer, initial: RobotSpec, specs: list[RobotSpec] | None = None
+) -> dict[int, Session]:
+    """Give every client of ``server`` its own :class:`Session`; returns the live sessions."""
+    specs = list(specs or shipped_specs())
+    if initial.label not in {s.label for s in specs}:
+        specs.insert(0, initial)
+    sessions: dict[int, Session] = {}
+    server.gui.configure_theme(
+        control_width="large", show_logo=False, show_share_button=False, dark_mode=False
+    )
+    server.scene.set_up_direction("+z")
+    position, look_at = camera_pose(load_robot(initial))
+    server.initial_camera.position = tuple(position)
+    server.initial_camera.look_at = tuple(look_at)
+
+    @server.on_client_connect
+    def _(client: viser.ClientHandle) -> None:
+        sessions[client.client_id] = Session(client, specs, initial)
+
+    @server.on_client_disconnect
+    def _(client: viser.ClientHandle) -> None:
+        session = sessions.pop(client.client_id, None)
+        if session is not None:
+            session.close()
+
+    return sessions
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Parse the command line and serve until interrupted."""
+    parser = argparse.ArgumentParser(prog="python -m app", description=__doc__.split("\n")[0])
+    parser.add_argument(
+        "--robot", default=None, help="a shipped robot name or a URDF file (default: puma560)"
+    )
+    parser.add_argument("--tip-link", default=None, help="end-effector link (default: automatic)")
+    parser.add_argument("--port", type=int, default=8080)
+    parser.add_argument("--host", default="127.0.0.1")
+    args = parser.parse_args(argv)
+    initial = spec_from_arg(args.robot, args.tip_link)
+    load_robot(initial)  # fail early, with the loader's message, on a bad URDF or tip link
+    server = viser.ViserServer(host=args.host, port=args.port, verbose=False)
+    create_app(server, initial)
+    print(f"dqfabrik app: http://{args.host}:{server.get_port()}  (Ctrl+C to stop)", flush=True)
+    try:
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        server.stop()
+
+
+if __name__ == "__main__":
+    main()

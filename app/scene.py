@@ -1,0 +1,314 @@
+"""The 3D scene of one client: robot, compare overlay, ghosts, step skeleton, gizmo and trails.
+
+Each class owns a few scene nodes under one name and knows how to redraw them from arrays
+that :mod:`app.runner` computed; none of them solves anything. ``target`` is a
+``viser.ClientHandle`` (one browser tab) or the ``viser.ViserServer`` (all tabs; used by the
+latency script).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import viser
+from viser.extras import ViserUrdf
+
+from .robot import Robot, load_urdf_with_meshes, shoulder
+from .runner import METHOD_COLORS, STAGE_COLORS, TraceView, ramp, stage_kind
+
+__all__ = [
+    "GhostLayer",
+    "RobotLayer",
+    "StepLayer",
+    "TrailLayer",
+    "add_environment",
+    "camera_pose",
+]
+
+Target = viser.ViserServer | viser.ClientHandle
+
+
+def camera_pose(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """``(position, look_at)`` of a camera that frames ``robot`` from the front-right, above."""
+    size = robot.size
+    centre = np.array([0.1 * size, 0.0, 0.5 * max(shoulder(robot.chain)[2], 0.25 * size)])
+    view = np.array([0.95, -1.1, 0.6])
+    right = np.cross(-view, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    look_at = centre + 0.22 * size * right  # the panel covers the right of the canvas
+    return look_at + size * view, look_at
+
+
+def add_environment(target: Target, robot: Robot) -> list[viser.SceneNodeHandle]:
+    """A ground grid sized to the robot and the base frame's axes."""
+    size = robot.size
+    cell = 0.1 if size < 2.5 else 0.5
+    grid = target.scene.add_grid(
+        "/grid",
+        width=3 * size,
+        height=3 * size,
+        cell_size=cell,
+        section_size=5 * cell,
+        cell_color=(215, 215, 215),
+        section_color=(170, 170, 170),
+        plane_color=(250, 250, 250),
+        plane_opacity=0.6,
+    )
+    base = target.scene.add_frame(
+        "/base_frame", axes_length=0.25 * size, axes_radius=0.006 * size, origin_radius=0.012 * size
+    )
+    return [grid, base]
+
+
+class RobotLayer:
+    """A robot's real visual geometry (``ViserUrdf``) under the frame ``name``, posed by ``q``.
+
+    ``color``: ``None`` for the URDF's own materials, or ``(r, g, b, a)`` in 0..1 for a flat,
+    translucent copy (the other method in compare mode).
+    """
+
+    def __init__(
+        self,
+        target: Target,
+        robot: Robot,
+        name: str = "/robot",
+        color: tuple[float, float, float, float] | None = None,
+    ) -> None:
+        self.robot = robot
+        self.root = target.scene.add_frame(name, show_axes=False)
+        self.urdf = ViserUrdf(
+            target,
+            load_urdf_with_meshes(robot.spec.path),
+            root_node_name=name,
+            mesh_color_override=color,
+        )
+        self.q = robot.chain.default_q()
+        self.update(self.q)
+
+    def update(self, q: np.ndarray) -> None:
+        """Pose the robot at chain angles ``q (dof,)``."""
+        self.q = np.array(q, dtype=float)
+        self.urdf.update_cfg(self.robot.cfg(self.q))
+
+    @property
+    def visible(self) -> bool:
+        return self.root.visible
+
+    @visible.setter
+    def visible(self, value: bool) -> None:
+        self.root.visible = bool(value)
+
+    def remove(self) -> None:
+        self.root.remove()  # takes the URDF's nodes with it
+
+
+def _hide_or_set(handle: viser.SceneNodeHandle, n: int, **arrays: np.ndarray) -> None:
+    """Set array props of ``handle``, or hide it when there are no elements."""
+    if n == 0:
+        handle.visible = False
+        return
+    for key, value in arrays.items():
+        setattr(handle, key, value)
+    handle.visible = True
+
+
+class GhostLayer:
+    """Translucent copies of the robot (one batched-mesh node per link, one instance per ghost)
+    and thin stage skeletons (line segments), under ``name``."""
+
+    def __init__(self, target: Target, robot: Robot, name: str = "/ghosts") -> None:
+        self.robot = robot
+        self.root = target.scene.add_frame(name, show_axes=False)
+        one_wxyz = np.array([[1.0, 0.0, 0.0, 0.0]])
+        one_pos = np.zeros((1, 3))
+        self.links = [
+            target.scene.add_batched_meshes_simple(
+                f"{name}/link_{i}",
+                vertices,
+                faces,
+                batched_wxyzs=one_wxyz,
+                batched_positions=one_pos,
+                batched_colors=np.array([[90, 160, 255]], dtype=np.uint8),
+                batched_opacities=np.ones(1),
+                opacity=0.3,
+                lod="off",
+                cast_shadow=False,
+                receive_shadow=False,
+                visible=False,
+            )
+            for i, (vertices, faces) in zip(robot.ghost_links, robot.ghost_meshes)
+        ]
+        self.skeleton = target.scene.add_line_segments(
+            f"{name}/skeleton",
+            np.zeros((1, 2, 3)),
+            np.zeros((1, 2, 3), dtype=np.uint8),
+            thickness=2.0,
+            thickness_units="screen",
+            visible=False,
+        )
+
+    def draw(
+        self,
+        view: TraceView,
+        rows: np.ndarray,
+        skeleton_rows: np.ndarray,
+        detached: int | None = None,
+    ) -> None:
+        """Mesh ghosts for ``rows`` (colour ramp, oldest palest), plus row ``detached`` (a
+        forward stage) in the stage's colour, and thin skeletons of ``skeleton_rows``."""
+        rows = np.asarray(rows, dtype=np.intp)
+        colors = ramp(len(rows))
+        opac = np.full(len(rows), 0.55)
+        if len(rows):
+            opac[-1] = 0.8
+        if detached is not None:
+            rows = np.append(rows, detached)
+            colors = np.vstack([colors, np.array([STAGE_COLORS["forward"]], dtype=np.uint8)])
+            opac = np.append(opac, 1.0)
+        if self.links:
+            wxyz, pos = view.ghost_instances(rows, self.robot.ghost_links)
+            for handle, w, p in zip(self.links, wxyz, pos):
+                _hide_or_set(
+                    handle,
+                    len(rows),
+                    batched_wxyzs=w,
+                    batched_positions=p,
+                    batched_colors=colors,
+                    batched_opacities=opac,
+                )
+        segs, cols = view.skeleton(skeleton_rows)
+        _hide_or_set(self.skeleton, len(segs), points=segs, colors=cols)
+
+    def hide(self) -> None:
+        for handle in self.links:
+            handle.visible = False
+        self.skeleton.visible = False
+
+    def remove(self) -> None:
+        self.root.remove()
+
+
+class StepLayer:
+    """The current step, bold: its skeleton, its joints, the joint that moved most and, for a
+    forward stage, the gap between the detached base and its place."""
+
+    def __init__(self, target: Target, robot: Robot, name: str = "/step") -> None:
+        size = robot.size
+        self.root = target.scene.add_frame(name, show_axes=False)
+        self.lines = target.scene.add_line_segments(
+            f"{name}/skeleton",
+            np.zeros((1, 2, 3)),
+            np.zeros((1, 2, 3), dtype=np.uint8),
+            thickness=5.0,
+            thickness_units="screen",
+            visible=False,
+        )
+        self.joints = target.scene.add_point_cloud(
+            f"{name}/joints",
+            np.zeros((1, 3)),
+            np.zeros((1, 3), dtype=np.uint8),
+            point_size=0.025 * size,
+            point_shape="circle",
+            precision="float32",
+            visible=False,
+        )
+        self.moved = target.scene.add_point_cloud(
+            f"{name}/moved",
+            np.zeros((1, 3)),
+            (255, 200, 0),
+            point_size=0.05 * size,
+            point_shape="circle",
+            precision="float32",
+            visible=False,
+        )
+        self.gap = target.scene.add_line_segments(
+            f"{name}/base_gap",
+            np.zeros((1, 2, 3)),
+            (255, 127, 14),
+            thickness=2.0,
+            thickness_units="screen",
+            visible=False,
+        )
+
+    def draw(self, view: TraceView, k: int, home0: np.ndarray) -> None:
+        """Row ``k`` of ``view`` in bold; ``home0`` is joint 0's fixed place (base frame)."""
+        k = view.clamp(k)
+        segs, cols = view.skeleton(np.array([k]), fade=False)
+        _hide_or_set(self.lines, len(segs), points=segs, colors=cols)
+        pts = view.points[k]
+        pts = pts[~np.isnan(pts).any(axis=1)]
+        colour = np.array(STAGE_COLORS.get(stage_kind(view.stage[k]), (0, 0, 0)), dtype=np.uint8)
+        _hide_or_set(
+            self.joints,
+            len(pts),
+            points=pts.astype(np.float32),
+            colors=np.broadcast_to(colour, pts.shape).copy(),
+        )
+        j = int(view.moved[k])
+        if j >= 0:
+            self.moved.points = view.points[k, j + 1][None].astype(np.float32)
+            self.moved.visible = True
+        else:
+            self.moved.visible = False
+        if not view.attached[k] and view.base_gap[k] > 1e-6:
+            self.gap.points = np.stack([home0, view.points[k, 1]])[None]
+            self.gap.visible = True
+        else:
+            self.gap.visible = False
+
+    def hide(self) -> None:
+        for h in (self.lines, self.joints, self.moved, self.gap):
+            h.visible = False
+
+    def remove(self) -> None:
+        self.root.remove()
+
+
+class TrailLayer:
+    """End-effector trails per method and the demo's target points (the paper's Figure 6)."""
+
+    def __init__(self, target: Target, robot: Robot, name: str = "/trails") -> None:
+        self.root = target.scene.add_frame(name, show_axes=False)
+        self.paths: dict[str, list[np.ndarray]] = {}
+        self.lines = {
+            m: target.scene.add_line_segments(
+                f"{name}/{m}",
+                np.zeros((1, 2, 3)),
+                c,
+                thickness=3.0,
+                thickness_units="screen",
+                visible=False,
+            )
+            for m, c in METHOD_COLORS.items()
+        }
+        self.targets = target.scene.add_point_cloud(
+            f"{name}/targets",
+            np.zeros((1, 3)),
+            (30, 30, 30),
+            point_size=0.02 * robot.size,
+            point_shape="diamond",
+            precision="float32",
+            visible=False,
+        )
+
+    def clear(self) -> None:
+        self.paths = {}
+        for h in self.lines.values():
+            h.visible = False
+        self.targets.visible = False
+
+    def set_targets(self, points: np.ndarray) -> None:
+        pts = np.asarray(points, np.float32)
+        cols = np.full(pts.shape, 30, dtype=np.uint8)
+        _hide_or_set(self.targets, len(pts), points=pts, colors=cols)
+
+    def extend(self, method: str, points: np.ndarray) -> None:
+        """Append tip positions ``(K, 3)`` to ``method``'s trail and redraw it."""
+        path = self.paths.setdefault(method, [])
+        path.append(np.asarray(points, dtype=float))
+        pts = np.concatenate(path)
+        segs = np.stack([pts[:-1], pts[1:]], axis=1)
+        cols = np.broadcast_to(np.array(METHOD_COLORS[method], np.uint8), segs.shape).copy()
+        _hide_or_set(self.lines[method], len(segs), points=segs, colors=cols)
+
+    def remove(self) -> None:
+        self.root.remove()
