@@ -1,0 +1,210 @@
+"""The ``dqfabrik`` command line: ``dqfabrik bench SUBCOMMAND`` reproduces the paper's results.
+
+Tables go to stdout, progress and file notes to stderr, JSON and PNG plots to files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import textwrap
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+__all__ = ["main"]
+
+DEFAULT_OUT = Path("bench-out")
+DEFAULT_TABLE1_TARGETS = 7200
+DEFAULT_PEER_TARGETS = 50
+
+_EXAMPLES = """\
+examples:
+  dqfabrik bench table1 --targets 720      # a 720-target Table 1 in well under a minute
+  dqfabrik bench table1                    # the paper's 7,200 targets
+  dqfabrik bench all --json results.json   # everything; plots in bench-out/
+"""
+
+
+def _wrap(text: str) -> str:
+    return textwrap.fill(text, 79)
+
+
+def _parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="dqfabrik",
+        description=_wrap(
+            "Dual-quaternion FABRIK and CCD inverse kinematics for URDF serial arms. "
+            "Use 'dqfabrik bench' to reproduce the paper's experiments (Table 1, Figures 4-7) "
+            "and compare with ikpy."
+        ),
+        epilog=_EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"dqfabrik {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    bench = commands.add_parser(
+        "bench",
+        help="reproduce the paper's experiments: tables on stdout, JSON and PNG plots on disk",
+        description=_wrap(
+            "Run a benchmark, print its table (with the machine it ran on), write its JSON and "
+            "plots. Successes are checked with yourdfpy forward kinematics of the returned "
+            "joints. Plots need matplotlib and 'peers' needs ikpy: pip install -e '.[bench]'."
+        ),
+        epilog=_EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    from .bench import BENCHMARKS
+
+    lines = [
+        textwrap.fill(b.help, 79, initial_indent=f"  {name:<8} ", subsequent_indent=" " * 11)
+        for name, b in BENCHMARKS.items()
+    ]
+    lines.append("  all      every benchmark above, in that order")
+    bench.description += "\n\nsubcommands:\n" + "\n".join(lines)
+    bench.add_argument(
+        "subcommand",
+        choices=[*BENCHMARKS, "all"],
+        metavar="SUBCOMMAND",
+        help="which benchmark to run (listed above)",
+    )
+    bench.add_argument(
+        "--targets",
+        type=int,
+        default=None,
+        metavar="N",
+        help=(
+            f"table1: database size (default {DEFAULT_TABLE1_TARGETS}; the arm rows use N/10); "
+            f"peers: targets per arm (default {DEFAULT_PEER_TARGETS}); "
+            "all: the table1 size. figure4, circle and models have fixed targets"
+        ),
+    )
+    bench.add_argument("--seed", type=int, default=0, metavar="S", help="target seed (default 0)")
+    bench.add_argument(
+        "--json",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="write the results as JSON here (default: bench-out/SUBCOMMAND.json)",
+    )
+    bench.add_argument(
+        "--plots",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="write PNG plots here (default: bench-out/; needs matplotlib)",
+    )
+    bench.add_argument("--no-plots", action="store_true", help="write no plots")
+    bench.add_argument(
+        "--arm-targets",
+        type=int,
+        default=None,
+        metavar="N",
+        help="table1: targets per arm for the puma560 and iiwa7 rows (default max(20, N/10))",
+    )
+    bench.add_argument(
+        "--peer-targets",
+        type=int,
+        default=None,
+        metavar="N",
+        help=f"all: targets per arm for peers (default {DEFAULT_PEER_TARGETS})",
+    )
+    bench.add_argument("--quiet", action="store_true", help="no progress bars on stderr")
+    return parser
+
+
+def _kwargs(name: str, args: argparse.Namespace) -> dict:
+    progress = not args.quiet
+    if name == "table1":
+        n = args.targets if args.targets is not None else DEFAULT_TABLE1_TARGETS
+        return {"n": n, "seed": args.seed, "arm_targets_n": args.arm_targets, "progress": progress}
+    if name == "peers":
+        if args.subcommand == "all":
+            n = args.peer_targets if args.peer_targets is not None else DEFAULT_PEER_TARGETS
+        else:
+            n = args.targets if args.targets is not None else DEFAULT_PEER_TARGETS
+        return {"n": n, "seed": args.seed, "progress": progress}
+    return {"progress": progress}
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from .bench import BENCHMARKS
+
+    names = list(BENCHMARKS) if args.subcommand == "all" else [args.subcommand]
+    for flag in ("targets", "arm_targets", "peer_targets"):
+        value = getattr(args, flag)
+        if value is not None and value < 1:
+            print(f"dqfabrik bench: --{flag.replace('_', '-')} must be >= 1", file=sys.stderr)
+            return 2
+    plot_dir = None
+    if not args.no_plots:
+        from .bench.plots import matplotlib_missing
+
+        missing = matplotlib_missing()
+        if missing and args.plots is not None:
+            print(f"dqfabrik bench: --plots {args.plots}: {missing}", file=sys.stderr)
+            return 2
+        if missing:
+            print(f"dqfabrik bench: note: {missing}", file=sys.stderr)
+        else:
+            plot_dir = args.plots if args.plots is not None else DEFAULT_OUT
+    json_path = args.json if args.json is not None else DEFAULT_OUT / f"{args.subcommand}.json"
+
+    results: dict[str, dict] = {}
+    seconds: dict[str, float] = {}
+    t_all = time.perf_counter()
+    for name in names:
+        bench = BENCHMARKS[name]
+        t = time.perf_counter()
+        data, raw = bench.run(**_kwargs(name, args))
+        seconds[name] = round(time.perf_counter() - t, 2)
+        data["seconds"] = seconds[name]
+        results[name] = data
+        print(bench.format(data))
+        print(f"({name} took {seconds[name]:.1f} s)\n", flush=True)
+        if plot_dir is not None and bench.plot is not None:
+            from .bench import plots
+
+            for path in getattr(plots, bench.plot)(data, raw, plot_dir):
+                print(f"dqfabrik bench: wrote {path}", file=sys.stderr)
+    total = round(time.perf_counter() - t_all, 2)
+    if args.subcommand == "all":
+        out = dict(results)
+        out["seconds"] = seconds | {"total": total}
+        print(f"(all took {total:.1f} s)")
+    else:
+        out = results[args.subcommand]
+    json_path.parent.mkdir(parents=True, exist_ok=True)
+    json_path.write_text(json.dumps(out, indent=1, default=_json_default) + "\n")
+    print(f"dqfabrik bench: wrote {json_path}", file=sys.stderr)
+    return 0
+
+
+def _json_default(obj):
+    import numpy as np
+
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``dqfabrik`` console script; returns the exit status."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    if args.command == "bench":
+        return _bench(args)
+    parser.error(f"unknown command {args.command!r}")
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
