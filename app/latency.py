@@ -35,7 +35,7 @@ from .robot import shipped_specs
 from .runner import pose_parts, rpy_to_wxyz, wxyz_to_rpy
 from .session import Session
 
-__all__ = ["main", "measure"]
+__all__ = ["drag", "main", "measure"]
 
 DEFAULT_ROBOTS = ("puma560", "ur5", "kuka_kr_y5", "kuka_kr_z5", "iiwa7")
 
@@ -53,6 +53,16 @@ def _path(start: np.ndarray, moves: int, radius: float) -> list[tuple[np.ndarray
     return out
 
 
+def drag(server: viser.ViserServer, wxyz: np.ndarray, position: np.ndarray) -> None:
+    """Deliver one gizmo move of ``/target`` to ``server`` as a browser's drag would arrive:
+    a ``TransformControlsUpdateMessage`` through its incoming-message dispatch, on its loop."""
+    msg = messages.TransformControlsUpdateMessage(
+        name="/target", wxyz=tuple(map(float, wxyz)), position=tuple(map(float, position))
+    )
+    dispatch = server._websock_server._handle_incoming_message
+    asyncio.run_coroutine_threadsafe(dispatch(-1, msg), server.get_event_loop()).result(10)
+
+
 def _percentile(values: list[float], q: float) -> float:
     return float(np.percentile(np.asarray(values), q))
 
@@ -61,18 +71,13 @@ def measure(
     server: viser.ViserServer, session: Session, moves: int, radius: float
 ) -> dict[str, float]:
     """Feed ``moves`` drags to ``session`` through ``server``'s message dispatch; stats in ms."""
-    loop = server.get_event_loop()
-    dispatch = server._websock_server._handle_incoming_message
     start = session._scene.presets["mid"]
     session.set_target(start, solve=False)
     session.wait_published(session.request_solve(), 60)
     latencies, solves, iters = [], [], []
     for wxyz, pos in _path(start, moves, radius):
-        msg = messages.TransformControlsUpdateMessage(
-            name="/target", wxyz=tuple(map(float, wxyz)), position=tuple(map(float, pos))
-        )
         t0 = time.perf_counter()
-        asyncio.run_coroutine_threadsafe(dispatch(-1, msg), loop).result(10)
+        drag(server, wxyz, pos)
         seq = session._seq
         pub = session.wait_published(seq, 60)
         t1 = time.perf_counter()
