@@ -17,7 +17,7 @@ __all__ = ["main"]
 
 DEFAULT_OUT = Path("bench-out")
 DEFAULT_TABLE1_TARGETS = 7200
-DEFAULT_PEER_TARGETS = 50
+DEFAULT_PEER_TARGETS = 100
 
 _EXAMPLES = """\
 examples:

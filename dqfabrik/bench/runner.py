@@ -3,7 +3,10 @@
 Two ways to time, always named in the output:
 
 * ``solve`` timing (:func:`run_each`): one :func:`dqfabrik.solve` call per target, each timed
-  with ``time.perf_counter`` (one untimed warm-up call first). "ms per solve" is the mean of
+  with ``time.perf_counter`` (one untimed warm-up call first). Solve ``i`` is seeded with
+  ``seed=i``, so that the restarts of different targets are independent draws (as they are
+  in a batch); with one seed for all, every stalled target would restart from the same
+  configuration. "ms per solve" is the mean of
   these calls and "ms per iteration" their total time over their total iterations. This is
   what the paper's per-solve MATLAB times compare with.
 * ``solve_batch`` timing (:func:`run_batch`): one vectorised :func:`dqfabrik.solve_batch`
@@ -67,6 +70,7 @@ def run_each(
     """One timed :func:`dqfabrik.solve` per target.
 
     ``warm_start``: each solve starts from the previous solve's ``q`` (the first from ``q0``).
+    Solve ``i`` gets ``seed=i`` (its restarts' seed).
     """
     n = len(targets)
     q = np.zeros((n, chain.dof))
@@ -82,7 +86,7 @@ def run_each(
     t_all = clock()
     for i in range(n):
         t = clock()
-        res = solve(chain, targets[i], method=method, q0=start_q, trace=trace, **options)
+        res = solve(chain, targets[i], method=method, q0=start_q, trace=trace, seed=i, **options)
         seconds[i] = clock() - t
         q[i] = res.q
         iterations[i] = res.iterations
