@@ -30,10 +30,15 @@ Closing the paper's gaps:
   whole end-effector frame onto the target.
 * Beyond the paper, optional (``fold_orientation=True``, the default): the target's whole frame
   is carried through both stages (the paper's future work, "combine [orientation] in the main
-  position algorithm"): the backward stage aligns the tip's frame points too, and no separate
-  orientation stage runs. With ``fold_orientation=False`` the paper's method runs as written:
-  position passes over the position joints, grouped by direction of rotation (steps 1-8), then
-  Algorithm 2 on the wrist.
+  position algorithm"): the forward stage hangs the chain from the target pose, every joint
+  takes part, and the backward stage aligns the tip's frame points too; Algorithm 2 then still
+  turns the wrist. Measured on the shipped 6- and 7-DOF arms (300 FK targets each, full pose):
+  without refine it converged on 92-98 % against 95-98 % for the paper's passes (better on the
+  iiwa only); with refine, on 100 % against 99.7-100 %, in 10-25 mean iterations against 12-23.
+  It is on by default beside refine; with refine off, the paper's passes do better. With
+  ``fold_orientation=False`` the paper's
+  method runs as written: position passes over the position joints only, grouped by direction
+  of rotation (steps 1-8), then Algorithm 2 on the wrist.
 """
 
 from __future__ import annotations
@@ -166,7 +171,7 @@ def fabrik_iteration(
         frames = _backward(ctx, z, goal, joints, folded)
         if record is not None:
             record(bwd, frames, z)
-    if paper_orientation:
+    if ctx.orientation:
         frames = _orientation(ctx, z, frames, target)
         if record is not None:
             record("orientation", frames, z)
