@@ -36,9 +36,9 @@ Closing the paper's gaps:
   without refine it converged on 92-98 % against 95-98 % for the paper's passes (better on the
   iiwa only); with refine, on 100 % against 99.7-100 %, in 10-25 mean iterations against 12-23.
   It is on by default beside refine; with refine off, the paper's passes do better. With
-  ``fold_orientation=False`` the paper's
-  method runs as written: position passes over the position joints only, grouped by direction
-  of rotation (steps 1-8), then Algorithm 2 on the wrist.
+  ``fold_orientation=False`` the paper's method runs as written: position passes over the
+  position joints only, grouped by direction of rotation (steps 1-8), then Algorithm 2 on the
+  wrist.
 """
 
 from __future__ import annotations
