@@ -64,7 +64,8 @@ class Context:
     tol: float
     half_sin_tol: float
     orientation_tol: float
-    weights_joint: float = 1.0
+    wrist: tuple[int, ...]  # the joints Algorithm 2 turns
+    passes: tuple[tuple[int, ...], ...]  # joints of each forward/backward pass, in order
 
     @classmethod
     def make(
@@ -81,6 +82,13 @@ class Context:
         # Frame points sit a quarter of the reach from their origin (at least 5 cm): one radian
         # of orientation error then weighs like a quarter of the reach of position error.
         scale = max(0.25 * chain.reach, 0.05)
+        wrist = tuple(int(j) for j in wrist_joints(chain))
+        if orientation and not fold_orientation:
+            # The paper's method: the position joints only, one pass per direction of rotation.
+            position = [j for j in range(chain.dof) if j not in wrist] or list(range(chain.dof))
+            passes = tuple(tuple(g) for g in axis_groups(chain, np.array(position)))
+        else:
+            passes = (tuple(range(chain.dof)),)
         return cls(
             chain=chain,
             limits=Limits.of(chain, limits),
@@ -91,6 +99,8 @@ class Context:
             tol=tol,
             half_sin_tol=float(np.sin(0.5 * orientation_tol)),
             orientation_tol=orientation_tol,
+            wrist=wrist,
+            passes=passes,
         )
 
     @property

@@ -46,7 +46,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import dq
-from ._context import Context, Recorder, axis_groups, wrist_joints
+from ._context import Context, Recorder
 from ._kernels import aim, frame_points, turn_matrix, turn_points, turn_vectors
 
 __all__ = ["fabrik_iteration"]
@@ -57,7 +57,7 @@ def _forward(
     z: np.ndarray,
     frames: np.ndarray,
     target: np.ndarray,
-    joints: list[int],
+    joints: tuple[int, ...],
     full_pose: bool,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Stage 1 over ``joints`` (descending); updates ``z`` in place.
@@ -90,7 +90,7 @@ def _forward(
 
 
 def _backward(
-    ctx: Context, z: np.ndarray, goal: np.ndarray, joints: list[int], full_pose: bool
+    ctx: Context, z: np.ndarray, goal: np.ndarray, joints: tuple[int, ...], full_pose: bool
 ) -> np.ndarray:
     """Stage 2 over ``joints`` (ascending) toward the forward stage's points ``goal``."""
     n = ctx.dof
@@ -127,7 +127,7 @@ def _orientation(ctx: Context, z: np.ndarray, frames: np.ndarray, target: np.nda
     want = frame_points(target, ctx.scale)
     want = want[:, 1:] - want[:, :1]
     zero = np.zeros((len(z), 3))
-    for j in wrist_joints(ctx.chain):
+    for j in ctx.wrist:
         axis = axes[:, j]
         rho = aim(zero, axis, have, want)
         new = ctx.limits.clamp(z[:, j] * rho, j)
@@ -151,17 +151,10 @@ def fabrik_iteration(
     the iteration. ``record`` (single solves only) is called after each stage.
     """
     folded = ctx.orientation and ctx.fold_orientation
-    paper_orientation = ctx.orientation and not ctx.fold_orientation
-    if paper_orientation:
-        wrist = set(wrist_joints(ctx.chain).tolist())
-        position_joints = [j for j in range(ctx.dof) if j not in wrist] or list(range(ctx.dof))
-        passes = axis_groups(ctx.chain, np.array(position_joints))
-    else:
-        passes = [list(range(ctx.dof))]
     # Beyond the paper, the folded passes are named stages of their own in the trace.
     fwd, bwd = ("forward-pose", "backward-pose") if folded else ("forward", "backward")
     frames = ctx.frames(z)
-    for joints in passes:
+    for joints in ctx.passes:
         goal, hanging_tip = _forward(ctx, z, frames, target, joints, folded)
         if record is not None:
             # The hanging chain is the chain of the new rotations, moved so its tip stays put.

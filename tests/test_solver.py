@@ -288,3 +288,24 @@ def test_restarts_are_seeded():
     b = dqfabrik.solve_batch(chain, T, seed=3)
     np.testing.assert_array_equal(a.q, b.q)
     assert np.all(a.attempts >= 1) and np.all(a.iterations >= 0)
+
+
+@pytest.mark.parametrize("name", ["puma560", "kuka_kr_z5", "kuka_kr_y5"])
+def test_joints_grouped_by_direction_of_rotation_as_the_paper_does(name):
+    """PUMA and KUKA: joint 1 alone (z), joints 2 and 3 together (y), the wrist on its own;
+    the paper's method positions with joints 1-3 in two groups and orients with 4-6."""
+    from dqfabrik._context import Context, axis_groups
+
+    chain = dqfabrik.robots.load(name)
+    assert axis_groups(chain) == [[0], [1, 2], [3], [4], [5]]
+    ctx = Context.make(
+        chain,
+        orientation=True,
+        limits=True,
+        fold_orientation=False,
+        refine=False,
+        tol=1e-3,
+        orientation_tol=1e-3,
+    )
+    assert ctx.passes == ((0,), (1, 2)) and ctx.wrist == (3, 4, 5)
+    assert axis_groups(dqfabrik.robots.load("planar3")) == [[0, 1, 2]]
