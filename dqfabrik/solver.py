@@ -125,27 +125,16 @@ class _TraceRows:
     iteration: list = field(default_factory=list)
     stage: list = field(default_factory=list)
     attempt: list = field(default_factory=list)
-    pos: list = field(default_factory=list)
-    ori: list = field(default_factory=list)
     z: list = field(default_factory=list)
     keep: list = field(default_factory=lambda: [0])  # rows of the answer's attempt, to the answer
 
-    def add(
-        self,
-        target: np.ndarray,
-        stage: str,
-        fr: np.ndarray,
-        zz: np.ndarray | None,
-        it: int,
-        att: int,
-    ) -> None:
-        p, s = pose_errors(fr[:, -1], target)
+    def add(self, stage: str, fr: np.ndarray, zz: np.ndarray | None, it: int, att: int) -> None:
+        """Append a row: frames ``(1, dof + 1, 8)``, pairs ``(1, dof)`` or None (errors are
+        computed for all kept rows at once, at the end)."""
         self.frames.append(fr[0].copy())
         self.iteration.append(it)
         self.stage.append(stage)
         self.attempt.append(att)
-        self.pos.append(float(p[0]))
-        self.ori.append(float(s[0]))
         self.z.append(None if zz is None else zz[0].copy())
 
     def mark_answer(self) -> None:
@@ -180,7 +169,10 @@ def _run(
     max_iter: int,
     seed: int,
     trace: bool,
+    has_orientation: bool,
 ) -> tuple[BatchResult, Trace | None]:
+    """Solve every target; ``has_orientation`` False (position targets) reports orientation
+    errors as 0."""
     chain = ctx.chain
     n_targets = len(targets)
     iterate = fabrik_iteration if method == "fabrik" else ccd_iteration
@@ -220,7 +212,7 @@ def _run(
     max_attempts = np.where(far, 1, MAX_ATTEMPTS)
     rows = _TraceRows() if trace else None
     if trace:
-        rows.add(targets, "start", frames, z, 0, 0)
+        rows.add("start", frames, z, 0, 0)
 
     while True:
         active = np.flatnonzero(~st.done & (st.iters < max_iter))
@@ -232,7 +224,7 @@ def _run(
         polish = active[st.refining[active]]
         if main.size:
             zm = st.z[main]
-            rec = partial(rows.add, targets[:1], it=it_now, att=att_now) if trace else None
+            rec = partial(rows.add, it=it_now, att=att_now) if trace else None
             new_frames[~st.refining[active]] = iterate(ctx, zm, targets[main], rec)
             st.z[main] = zm
         if polish.size:
@@ -240,7 +232,7 @@ def _run(
             st.z[polish] = zp
             new_frames[st.refining[active]] = fp
             if trace:
-                rows.add(targets, "refine", fp, zp, it_now, att_now)
+                rows.add("refine", fp, zp, it_now, att_now)
         st.iters[active] += 1
         better = _bookkeep(st, active, score(new_frames, targets[active]), ctx.refine)
         if trace and better[0]:
@@ -266,7 +258,6 @@ def _run(
                 st.prev_score[fresh_start] = sc_new
                 if trace:
                     rows.add(
-                        targets,
                         "restart",
                         fr,
                         st.z[fresh_start],
@@ -282,11 +273,11 @@ def _run(
         converged=score(frames, targets) <= 1.0,
         iterations=st.iters,
         position_error=pos,
-        orientation_error=half_sine_to_angle(half_sin),
+        orientation_error=half_sine_to_angle(half_sin) * has_orientation,
         attempts=st.attempts,
         limited=ctx.limits.at_limit(st.best_z),
     )
-    tr = _finish_trace(ctx, rows, q0[0]) if trace else None
+    tr = _finish_trace(ctx, rows, targets[0], q0[0], has_orientation) if trace else None
     return result, tr
 
 
@@ -317,20 +308,25 @@ def _bookkeep(st: _State, active: np.ndarray, sc: np.ndarray, refine: bool) -> n
     return better
 
 
-def _finish_trace(ctx: Context, rows: _TraceRows, near: np.ndarray) -> Trace:
-    dof = ctx.dof
+def _finish_trace(
+    ctx: Context, rows: _TraceRows, target: np.ndarray, near: np.ndarray, has_orientation: bool
+) -> Trace:
+    """Stack the kept rows; joint angles for all configuration rows in one call."""
     keep = rows.keep
-    qs = np.full((len(keep), dof), np.nan)
-    for out, i in enumerate(keep):
-        if rows.z[i] is not None:
-            qs[out] = ctx.limits.angles(rows.z[i][None], near[None])[0]
+    qs = np.full((len(keep), ctx.dof), np.nan)
+    config = [out for out, i in enumerate(keep) if rows.z[keep[out]] is not None]
+    if config:
+        zs = np.array([rows.z[keep[out]] for out in config])
+        qs[config] = ctx.limits.angles(zs, near[None])
+    frames = np.array([rows.frames[i] for i in keep])
+    pos, half_sin = pose_errors(frames[:, -1], target)
     return Trace(
-        frames=np.array([rows.frames[i] for i in keep]),
+        frames=frames,
         iteration=np.array([rows.iteration[i] for i in keep], dtype=np.int64),
         stage=np.array([rows.stage[i] for i in keep]),
         attempt=np.array([rows.attempt[i] for i in keep], dtype=np.int64),
-        position_error=np.array([rows.pos[i] for i in keep]),
-        orientation_error=half_sine_to_angle(np.array([rows.ori[i] for i in keep])),
+        position_error=pos,
+        orientation_error=half_sine_to_angle(half_sin) * has_orientation,
         q=qs,
     )
 
@@ -423,7 +419,7 @@ def solve(
     q_start = _parse_q0(chain, q0, 1, limits)
     if q_start.ndim != 2 or (q0 is not None and np.asarray(q0).ndim != 1):
         raise DQFabrikError(f"q0 must have shape ({chain.dof},), got {np.shape(q0)}")
-    res, tr = _run(ctx, method, tgt, q_start, budget, seed, trace)
+    res, tr = _run(ctx, method, tgt, q_start, budget, seed, trace, has_ori)
     out = res[0]
     return IKResult(
         q=out.q,
@@ -471,5 +467,5 @@ def solve_batch(
         max_iter,
     )
     q_start = _parse_q0(chain, q0, len(tgt), limits)
-    res, _ = _run(ctx, method, tgt, q_start, budget, seed, trace=False)
+    res, _ = _run(ctx, method, tgt, q_start, budget, seed, False, has_ori)
     return res

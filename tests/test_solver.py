@@ -273,6 +273,17 @@ def test_bad_options_and_q0_are_refused():
     assert np.isfinite(res.position_error)
 
 
+def test_position_targets_report_no_orientation_error():
+    """A (3,) target has no orientation: its orientation error is 0, in the result and trace;
+    a (4, 4) target solved with orientation=False still reports the true angle."""
+    chain, T = fk_targets("ur5", 1, seed=12)
+    res = dqfabrik.solve(chain, T[0, :3, 3], trace=True)
+    assert res.orientation_error == 0 and np.all(res.trace.orientation_error == 0)
+    res = dqfabrik.solve(chain, T[0], orientation=False, q0=chain.default_q() + 0.5)
+    _, ori = ReferenceFK(chain, dqfabrik.robots.path("ur5")).errors(res.q[None], T[:1])
+    assert res.orientation_error == pytest.approx(ori[0], abs=1e-6)
+
+
 def test_dual_quaternion_target_equals_matrix_target():
     """An (8,) unit DQ target means the same as its (4, 4) matrix."""
     chain, T = fk_targets("ur5", 1, seed=10)
