@@ -26,6 +26,9 @@ _EYE3 = np.eye(3)
 # [a]_x, the cross-product matrix of a, as a[_SKEW_IDX] * _SKEW_SGN.
 _SKEW_IDX = np.array([[0, 2, 1], [2, 0, 0], [1, 0, 0]])
 _SKEW_SGN = np.array([[0.0, -1.0, 1.0], [1.0, 0.0, -1.0], [-1.0, 1.0, 0.0]])
+# vee(M - M^T) = M.flat[_VEE_A] - M.flat[_VEE_B] for a 3x3 matrix M.
+_VEE_A = np.array([5, 6, 1])
+_VEE_B = np.array([7, 2, 3])
 
 
 # ------------------------------------------------------------------------- half-angle pairs
@@ -44,17 +47,14 @@ def z_quats(z: np.ndarray, axes: np.ndarray) -> np.ndarray:
 def half_angle(c: np.ndarray, s: np.ndarray) -> np.ndarray:
     """The half-angle pair of the angle whose cosine and sine are proportional to ``c``, ``s``.
 
-    This is eq. (24)'s ``[1 + u.v, u x v]`` in the plane of one axis, normalised. The paper
-    leaves it unnormalised, and it vanishes for a half turn; here ``1 + e^{i theta}`` is used
-    when ``cos theta >= 0`` and the equivalent ``sin theta + i (1 - cos theta)`` (the same
-    rotation up to the sign quaternions ignore) otherwise, so it never comes near zero. No
-    information (``c = s = 0``) gives the identity.
+    This is eq. (24)'s ``[1 + u.v, u x v]`` in the plane of one axis, normalised: the paper
+    leaves it unnormalised, and it vanishes for a half turn. Here it is the principal square
+    root of ``(c + i s) / |c + i s|`` (an algebraic function, no trigonometry), well defined
+    for every angle, half turns included. No information (``c = s = 0``) gives the identity.
     """
-    w = c + 1j * s
-    r = np.abs(w)
-    u = np.where(r > _TINY, w / np.where(r > _TINY, r, 1.0), 1.0)
-    h = np.where(u.real >= 0, 1.0 + u, u.imag + 1j * (1.0 - u.real))
-    return h / np.abs(h)
+    h = np.sqrt(c + 1j * s)
+    r = np.abs(h)
+    return np.where(r > _TINY, h / np.where(r > _TINY, r, 1.0), 1.0)
 
 
 # ---------------------------------------------------------------------------------- limits
@@ -162,10 +162,11 @@ def aim(origin: np.ndarray, axis: np.ndarray, src: np.ndarray, dst: np.ndarray) 
     d = dst - origin[:, None, :]
     # All the sums come from M = sum_k p_k d_k^T:  sum p'.d' = tr M - a^T M a  and
     # sum a.(p' x d') = a . vee(M - M^T), so the projections need not be formed.
-    m = np.einsum("nki,nkj->nij", p, d)
-    c = np.einsum("nii->n", m) - np.einsum("ni,nij,nj->n", axis, m, axis)
-    w = np.stack([m[:, 1, 2] - m[:, 2, 1], m[:, 2, 0] - m[:, 0, 2], m[:, 0, 1] - m[:, 1, 0]], -1)
-    s = np.einsum("ni,ni->n", axis, w)
+    m = np.matmul(p.transpose(0, 2, 1), d)
+    flat = m.reshape(-1, 9)
+    ma = np.matmul(m, axis[:, :, None])[:, :, 0]
+    c = flat[:, 0] + flat[:, 4] + flat[:, 8] - np.sum(axis * ma, axis=-1)
+    s = np.sum(axis * (flat[:, _VEE_A] - flat[:, _VEE_B]), axis=-1)
     return half_angle(c, s)
 
 
