@@ -38,6 +38,8 @@ def create_app(
         control_width="large", show_logo=False, show_share_button=False, dark_mode=False
     )
     server.scene.set_up_direction("+z")
+    # Shadow maps give software WebGL (no GPU) banding on round links, and cost frame time.
+    server.scene.configure_default_lights(cast_shadow=False)
     position, look_at = camera_pose(load_robot(initial))
     server.initial_camera.position = tuple(position)
     server.initial_camera.look_at = tuple(look_at)

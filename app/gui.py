@@ -11,7 +11,7 @@ import numpy as np
 import viser
 import viser.uplot
 
-from .runner import METHOD_COLORS, METHOD_LABELS, METHODS, Settings
+from .runner import ERROR_FLOOR, METHOD_COLORS, METHOD_LABELS, METHODS, Settings
 
 __all__ = [
     "CircleControls",
@@ -32,6 +32,7 @@ __all__ = [
 START_LABELS = {True: "previous solution (continuity)", False: "initial pose (paper)"}
 PRESETS = ("Near base", "Far", "Unreachable")
 STEP_BUTTONS = ("◀ Prev", "Play", "Next ▶")
+PLOT_FLOOR = float(np.log10(ERROR_FLOOR))
 
 
 def _css(rgb: tuple[int, int, int]) -> str:
@@ -156,6 +157,15 @@ def step_folder(gui: viser.GuiApi) -> StepControls:
     return StepControls(step, buttons, text, ghosts, count)
 
 
+def plot_scales(x_max: float) -> dict[str, viser.uplot.Scale]:
+    """The error plot's axes: iterations ``0..x_max``; log10 errors from the floor to 10."""
+    return {
+        "x": viser.uplot.Scale(time=False, auto=False, range=(0.0, float(x_max))),
+        # Fixed: uPlot's auto range does not skip NaN gaps on a linear axis.
+        "y": viser.uplot.Scale(auto=False, range=(PLOT_FLOOR, 1.0)),
+    }
+
+
 @dataclass
 class ResultControls:
     readout: viser.GuiMarkdownHandle
@@ -171,12 +181,12 @@ def result_folder(gui: viser.GuiApi) -> ResultControls:
             colour = _css(METHOD_COLORS[m])
             series.append(
                 viser.uplot.Series(
-                    label=f"{METHOD_LABELS[m]} pos (m)", stroke=colour, width=2, spanGaps=True
+                    label=f"{METHOD_LABELS[m]} pos", stroke=colour, width=2, spanGaps=True
                 )
             )
             series.append(
                 viser.uplot.Series(
-                    label=f"{METHOD_LABELS[m]} ori (rad)",
+                    label=f"{METHOD_LABELS[m]} ori",
                     stroke=colour,
                     width=1.5,
                     dash=(6.0, 4.0),
@@ -195,11 +205,8 @@ def result_folder(gui: viser.GuiApi) -> ResultControls:
         plot = gui.add_uplot(
             data=tuple(np.full(2, np.nan) if i else e for i, e in enumerate(empty)),
             series=tuple(series),
-            scales={
-                "x": viser.uplot.Scale(time=False, auto=True),
-                "y": viser.uplot.Scale(distr=3),
-            },
-            title="Error vs iteration (log)",
+            scales=plot_scales(1.0),
+            title="log10 error vs iteration (-3 = 1 mm, 1 mrad)",
             aspect=1.3,
         )
     return ResultControls(readout, plot)

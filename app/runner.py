@@ -79,8 +79,8 @@ def stage_kind(stage: str) -> str:
     return stage[: -len(FOLDED_SUFFIX)] if stage.endswith(FOLDED_SUFFIX) else stage
 
 
-ERROR_FLOOR = 1e-7
-"""Errors below this are drawn at this value (the plot's axis is logarithmic)."""
+ERROR_FLOOR = 1e-6
+"""Errors below this are drawn at this value (the plot shows log10 of the errors)."""
 
 
 # --------------------------------------------------------------------------- poses
@@ -238,7 +238,11 @@ class Runner:
 # ---------------------------------------------------------------------------- traces
 
 
-def ramp(n: int, first=(150, 200, 255), last=(20, 60, 160)) -> np.ndarray:
+FADE_TO = np.array([205.0, 205.0, 210.0])
+"""Older skeletons fade toward this light grey (not white: the background is white)."""
+
+
+def ramp(n: int, first=(210, 214, 228), last=(95, 110, 155)) -> np.ndarray:
     """``(n, 3)`` uint8 colours from ``first`` (oldest) to ``last`` (newest)."""
     t = np.linspace(0.0, 1.0, n)[:, None] if n > 1 else np.ones((n, 1))
     return np.round((1 - t) * np.array(first) + t * np.array(last)).astype(np.uint8)
@@ -393,7 +397,7 @@ class TraceView:
         """Line segments ``(N, 2, 3)`` and colours ``(N, 2, 3)`` uint8 of the rows' skeletons.
 
         Consecutive skeleton points are joined (base to joint 0 only when attached, zero-length
-        links skipped); the colour is the stage's, faded toward white for older rows.
+        links skipped); the colour is the stage's, faded toward light grey for older rows.
         """
         segs, cols = [], []
         n = len(rows)
@@ -404,7 +408,7 @@ class TraceView:
             colour = np.array(STAGE_COLORS.get(stage_kind(self.stage[k]), (0, 0, 0)), float)
             if fade and n > 1:
                 age = (n - 1 - i) / (n - 1)
-                colour = colour + 0.6 * age * (255 - colour)
+                colour = colour + 0.55 * age * (FADE_TO - colour)
             segs.append(np.stack([a[ok], b[ok]], axis=1))
             cols.append(np.broadcast_to(colour, (int(ok.sum()), 2, 3)))
         if not segs:
@@ -501,9 +505,13 @@ def _per_iteration(view: TraceView) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     rows = view.iteration_rows()
     return (
         view.iteration[rows].astype(float),
-        np.maximum(view.position_error[rows], ERROR_FLOOR),
-        np.maximum(view.orientation_error[rows], ERROR_FLOOR),
+        _log(view.position_error[rows]),
+        _log(view.orientation_error[rows]),
     )
+
+
+def _log(err: np.ndarray) -> np.ndarray:
+    return np.log10(np.maximum(np.asarray(err, dtype=float), ERROR_FLOOR))
 
 
 def error_series(
@@ -512,9 +520,11 @@ def error_series(
     """The error plot's columns: ``(x, FABRIK pos, FABRIK ori, CCD pos, CCD ori, step)``.
 
     ``x`` is the union of both methods' iteration numbers; a method's error after each of its
-    iterations (m and rad, floored at :data:`ERROR_FLOOR` for the log axis), NaN where a method
-    has no value (not run, or already done). ``step = (method, row)`` puts one marker at that
-    row's iteration on the method's position curve.
+    iterations as ``log10`` of metres and radians (floored at :data:`ERROR_FLOOR`; -3 is 1 mm
+    or 1 mrad), NaN where a method has no value (not run, or already done). The plot draws
+    these on a linear axis, so that its labels read as exponents. ``step = (method, row)`` puts
+    one marker at the position error of the configuration shown at that row (for a forward
+    stage: the configuration before it).
     """
     per = {m: _per_iteration(v) for m, v in views.items()}
     xs = [p[0] for p in per.values()]
@@ -533,10 +543,11 @@ def error_series(
     marker = np.full(x.shape, np.nan)
     if step is not None and step[0] in views:
         v = views[step[0]]
-        k = v.clamp(step[1])
+        before = np.flatnonzero(v.attached[: v.clamp(step[1]) + 1])
+        k = int(before[-1]) if before.size else 0
         i = np.searchsorted(x, float(v.iteration[k]))
         if i < x.size and x[i] == v.iteration[k]:
-            marker[i] = max(float(v.position_error[k]), ERROR_FLOOR)
+            marker[i] = _log(v.position_error[k])
     cols.append(marker)
     return tuple(cols)
 

@@ -26,15 +26,22 @@ __all__ = [
 
 Target = viser.ViserServer | viser.ClientHandle
 
+GHOST_SCALES = (1.006, 1.05)
+"""Ghost meshes are drawn slightly larger than the links, the newest least, the oldest most:
+a link that only turns about its own axis of symmetry (a base column) would otherwise give
+every ghost the same surface as the robot and each other, and they would z-fight."""
+OVERLAY_SCALE = 1.002
+"""The compare overlay robot is drawn this much larger, for the same reason (2 mm at 1 m)."""
+
 
 def camera_pose(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     """``(position, look_at)`` of a camera that frames ``robot`` from the front-right, above."""
     size = robot.size
     centre = np.array([0.1 * size, 0.0, 0.5 * max(shoulder(robot.chain)[2], 0.25 * size)])
-    view = np.array([0.95, -1.1, 0.6])
+    view = np.array([0.62, -0.74, 0.42])
     right = np.cross(-view, [0.0, 0.0, 1.0])
     right /= np.linalg.norm(right)
-    look_at = centre + 0.22 * size * right  # the panel covers the right of the canvas
+    look_at = centre + 0.16 * size * right  # the panel covers the right of the canvas
     return look_at + size * view, look_at
 
 
@@ -80,7 +87,16 @@ class RobotLayer:
             load_urdf_with_meshes(robot.spec.path),
             root_node_name=name,
             mesh_color_override=color,
+            scale=1.0 if color is None else OVERLAY_SCALE,
         )
+        if color is not None:
+            # A flat copy need not draw the base link (it never moves and would tint the real
+            # robot's base). ViserUrdf keeps its mesh handles in `_meshes`; the root link's sit
+            # directly under `<name>/visual`.
+            depth = f"{name}/visual".count("/") + 1
+            for mesh in getattr(self.urdf, "_meshes", []):
+                if mesh.name.count("/") == depth:
+                    mesh.visible = False
         self.q = robot.chain.default_q()
         self.update(self.q)
 
@@ -88,6 +104,14 @@ class RobotLayer:
         """Pose the robot at chain angles ``q (dof,)``."""
         self.q = np.array(q, dtype=float)
         self.urdf.update_cfg(self.robot.cfg(self.q))
+
+    def show_moving(self, visible: bool) -> None:
+        """Show or hide every link that moves (the base link stays): ViserUrdf nests each
+        link's frame under its parent's, so hiding the root link's child frames does it."""
+        depth = self.root.name.count("/") + 2  # <name>/visual/<child of the root link>
+        for frame in getattr(self.urdf, "_joint_frames", []):
+            if frame.name.count("/") == depth:
+                frame.visible = bool(visible)
 
     @property
     def visible(self) -> bool:
@@ -129,7 +153,7 @@ class GhostLayer:
                 batched_positions=one_pos,
                 batched_colors=np.array([[90, 160, 255]], dtype=np.uint8),
                 batched_opacities=np.ones(1),
-                opacity=0.3,
+                opacity=0.5,
                 lod="off",
                 cast_shadow=False,
                 receive_shadow=False,
@@ -141,7 +165,7 @@ class GhostLayer:
             f"{name}/skeleton",
             np.zeros((1, 2, 3)),
             np.zeros((1, 2, 3), dtype=np.uint8),
-            thickness=2.0,
+            thickness=2.5,
             thickness_units="screen",
             visible=False,
         )
@@ -151,27 +175,31 @@ class GhostLayer:
         view: TraceView,
         rows: np.ndarray,
         skeleton_rows: np.ndarray,
-        detached: int | None = None,
+        current: int | None = None,
     ) -> None:
-        """Mesh ghosts for ``rows`` (colour ramp, oldest palest), plus row ``detached`` (a
-        forward stage) in the stage's colour, and thin skeletons of ``skeleton_rows``."""
+        """Mesh ghosts for ``rows`` (colour ramp, oldest palest), plus row ``current`` (the step
+        being shown, detached or not) in its stage's colour, and thin skeletons of
+        ``skeleton_rows``."""
         rows = np.asarray(rows, dtype=np.intp)
         colors = ramp(len(rows))
-        opac = np.full(len(rows), 0.55)
-        if len(rows):
-            opac[-1] = 0.8
-        if detached is not None:
-            rows = np.append(rows, detached)
-            colors = np.vstack([colors, np.array([STAGE_COLORS["forward"]], dtype=np.uint8)])
+        opac = np.linspace(0.45, 0.8, len(rows)) if len(rows) > 1 else np.full(len(rows), 0.8)
+        if current is not None:
+            rows = np.append(rows, current)
+            colour = STAGE_COLORS.get(stage_kind(view.stage[current]), (0, 0, 0))
+            colors = np.vstack([colors, np.array([colour], dtype=np.uint8)])
             opac = np.append(opac, 1.0)
         if self.links:
             wxyz, pos = view.ghost_instances(rows, self.robot.ghost_links)
+            age = np.linspace(1.0, 0.0, len(rows)) if len(rows) > 1 else np.zeros(len(rows))
+            lo, hi = GHOST_SCALES
+            scales = (lo + (hi - lo) * age).astype(np.float32)
             for handle, w, p in zip(self.links, wxyz, pos):
                 _hide_or_set(
                     handle,
                     len(rows),
                     batched_wxyzs=w,
                     batched_positions=p,
+                    batched_scales=scales,
                     batched_colors=colors,
                     batched_opacities=opac,
                 )
@@ -198,7 +226,7 @@ class StepLayer:
             f"{name}/skeleton",
             np.zeros((1, 2, 3)),
             np.zeros((1, 2, 3), dtype=np.uint8),
-            thickness=5.0,
+            thickness=6.0,
             thickness_units="screen",
             visible=False,
         )
@@ -206,7 +234,7 @@ class StepLayer:
             f"{name}/joints",
             np.zeros((1, 3)),
             np.zeros((1, 3), dtype=np.uint8),
-            point_size=0.025 * size,
+            point_size=0.03 * size,
             point_shape="circle",
             precision="float32",
             visible=False,

@@ -102,6 +102,7 @@ class _State:
     solved: dict[str, Solved] = field(default_factory=dict)
     views: dict[str, TraceView] = field(default_factory=dict)
     step: int = 0
+    plot_x_max: float = -1.0
 
 
 class Session:
@@ -191,14 +192,16 @@ class Session:
         self.worker.submit("solve", req)
         return seq
 
-    def set_target(self, pose: np.ndarray, solve: bool = True) -> int:
-        """Move the gizmo to ``pose (4, 4)`` (and solve for it)."""
+    def set_target(self, pose: np.ndarray, solve: bool = True, sync: bool = True) -> int:
+        """Move the gizmo to ``pose (4, 4)``, the typed fields too (``sync``), and solve."""
         scene = self._scene
         if scene is None:
             return -1
         wxyz, pos = pose_parts(pose)
         scene.gizmo.wxyz = wxyz
         scene.gizmo.position = pos
+        if sync:
+            self._sync_fields(pose)
         return self.request_solve() if solve else -1
 
     def wait_published(self, seq: int, timeout: float = 30.0) -> Published | None:
@@ -236,19 +239,34 @@ class Session:
             self._state.step = k
             before = np.flatnonzero(view.attached[: k + 1])
             attached = int(before[-1]) if before.size else -1
+            # While stepping, the real robot gives way to a translucent copy of the step's
+            # pose (in the stage's colour) so that the skeletons inside it stay visible; at
+            # the last step the solid robot shows the answer.
+            stepping = k < len(view) - 1
+            current = k if stepping else None
             scene.main.update(view.q_at(k))
+            scene.main.show_moving(not stepping)
+            none = np.zeros(0, dtype=np.intp)
             if self.ui_steps.ghosts.value:
                 rows = view.ghost_rows(k, int(self.ui_steps.count.value))
-                rows = rows[rows != attached]
+                rows = rows[rows != (k if stepping else attached)]
                 skeleton = view.stage_rows(np.append(rows, k), k)
-                skeleton = skeleton[skeleton != k]
-                detached = k if not view.attached[k] else None
-                scene.ghosts.draw(view, rows, skeleton, detached)
+                scene.ghosts.draw(view, rows, skeleton[skeleton != k], current)
             else:
-                scene.ghosts.hide()
+                scene.ghosts.draw(view, none, none, current)
             scene.step.draw(view, k, scene.home0)
+            # The other method's answer is overlaid at the last step only: stepping through
+            # the selected method's iterations is clearer without it.
+            scene.other.visible = len(self._state.solved) > 1 and k == len(view) - 1
             self.ui_steps.text.content = view.describe(k)
-            self.ui_result.plot.data = error_series(views, (view.method, k))
+            data = error_series(views, (view.method, k))
+            x_max = max(float(data[0][-1]), 1.0)
+            if x_max != self._state.plot_x_max:
+                # uPlot's own x range went wrong after some updates in the browser; an
+                # explicit range per trace is robust (and the y range is fixed anyway).
+                self._state.plot_x_max = x_max
+                self.ui_result.plot.scales = panel.plot_scales(x_max)
+            self.ui_result.plot.data = data
 
     def close(self) -> None:
         """Stop the worker, the player and the demo (on disconnect)."""
@@ -304,8 +322,11 @@ class Session:
         self.request_solve()
 
     async def _on_gizmo(self, _event: object) -> None:
-        # On viser's event loop, in order: only hand the newest pose to the worker.
+        # On viser's event loop, in order: the fields follow, the worker gets the newest pose.
         self._circle = None
+        scene = self._scene
+        if scene is not None:
+            self._sync_fields(pose_matrix(scene.gizmo.wxyz, scene.gizmo.position))
         self.request_solve()
 
     def _on_fields(self, _event: object) -> None:
@@ -317,7 +338,7 @@ class Session:
         if np.allclose(pose, current, atol=1e-5):
             return  # the fields were only following the gizmo
         self._circle = None
-        self.set_target(pose)
+        self.set_target(pose, sync=False)  # the fields are the source
 
     def _on_snap(self, _event: object) -> None:
         scene = self._scene
@@ -454,6 +475,7 @@ class Session:
                 "/target", scale=0.22 * size, line_width=3.0, wxyz=wxyz, position=pos
             )
             gizmo.on_update(self._on_gizmo)
+            self._sync_fields(marks["mid"])
             self._scene = _Scene(
                 robot=robot,
                 env=env,
@@ -499,7 +521,6 @@ class Session:
         scene = self._scene
         if scene is None:
             return
-        self._sync_fields(req.target)
         solved = scene.runner.solve(req)
         self._publish(req, scene, solved)
 
@@ -517,7 +538,7 @@ class Session:
             seq = self._seq
         settings = Settings(**{**self.settings().__dict__, "compare": True, "continuity": True})
         req = SolveRequest(target, settings, seq, time.perf_counter())
-        self._sync_fields(target)
+        self._sync_fields(target)  # the demo moves the target itself
         solved = scene.runner.solve(req)
         views = self._publish(req, scene, solved)
         with self.lock:
@@ -571,7 +592,6 @@ class Session:
                 secondary = [m for m in solved if m != primary.method]
                 if secondary:
                     scene.other.update(solved[secondary[0]].result.q)
-                scene.other.visible = bool(secondary)
                 self.ui_result.readout.content = readout_markdown(solved, chain)
                 self.show_step(last)
         t1 = time.perf_counter()

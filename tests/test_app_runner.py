@@ -195,7 +195,9 @@ def test_skeleton_segments_and_colours(puma, far_solve):
     np.testing.assert_allclose(segs_b[0, 0], 0.0)  # attached: starts at the base origin
     both, cols = v.skeleton(np.array([k_fwd, k_bwd]))
     assert len(both) == len(segs_f) + len(segs_b)
-    assert (cols[: len(segs_f)] >= cols_f).all()  # the older row is faded toward white
+    older = cols[: len(segs_f)].astype(float)
+    assert (np.abs(older - runner.FADE_TO) <= np.abs(cols_f - runner.FADE_TO) + 1).all()
+    assert not np.array_equal(older, cols_f)  # the older row is faded toward grey
 
 
 def test_ghost_instances(puma, far_solve):
@@ -256,8 +258,16 @@ def test_error_series_columns(puma, far_solve):
     x = cols[0]
     assert (np.diff(x) > 0).all() and x[0] == 0
     for c in cols[1:5]:
-        assert np.nanmin(c) >= runner.ERROR_FLOOR
+        assert np.nanmin(c) >= np.log10(runner.ERROR_FLOOR)
+    v = views["fabrik"]
+    np.testing.assert_allclose(
+        cols[1][np.searchsorted(x, v.iteration[v.iteration_rows()])],
+        np.log10(np.maximum(v.position_error[v.iteration_rows()], runner.ERROR_FLOOR)),
+    )
     assert np.count_nonzero(~np.isnan(cols[5])) == 1
+    fwd = int(np.flatnonzero(~v.attached)[0])  # the marker shows the configuration before it
+    mark = runner.error_series(views, ("fabrik", fwd))[5]
+    assert np.nanmax(mark) == pytest.approx(np.log10(v.position_error[fwd - 1]))
     only = runner.error_series({"fabrik": views["fabrik"]})
     assert np.isnan(only[3]).all() and np.isnan(only[4]).all()
     assert np.count_nonzero(~np.isnan(only[1])) == len(views["fabrik"].iteration_rows())

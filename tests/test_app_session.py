@@ -55,7 +55,7 @@ def test_drag_message_solves_for_the_new_pose(app):
     if res.converged:
         np.testing.assert_allclose(s.robot.chain.fk(res.q)[:3, 3], pos, atol=2e-3)
     x, fpos = s.ui_result.plot.data[0], s.ui_result.plot.data[1]
-    assert len(x) == len(fpos) and np.nanmin(fpos) > 0
+    assert len(x) == len(fpos) and np.nanmin(fpos) >= -6
 
 
 def test_burst_of_drags_newest_wins(app):
@@ -141,10 +141,13 @@ def test_step_changes_ghosts_text_and_robot(app):
     s._move_step(+1)
     assert s.step == fwd + 1 and "Backward reaching" in s.ui_steps.text.content
     np.testing.assert_allclose(s._scene.main.q, view.q[fwd + 1])
+    moving = [f for f in s._scene.main.urdf._joint_frames if f.name.count("/") == 3]
+    assert moving and not any(f.visible for f in moving)  # a translucent copy shows the step
     s.ui_steps.ghosts.value = False
-    assert not s._scene.ghosts.links[0].visible
+    assert len(s._scene.ghosts.links[0].batched_positions) == 1  # only the step's copy
     s.ui_steps.ghosts.value = True
     s.ui_steps.step.value = last
+    assert all(f.visible for f in moving)
     s.ui_solver.start.value = "previous solution (continuity)"
     _settle(s)
 

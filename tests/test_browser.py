@@ -1,0 +1,269 @@
+"""The app in headless Debian chromium (Playwright): render, controls, drags, steps, tabs, robots.
+
+One server and one browser per module; pages are shared where the tests allow. Without
+/usr/bin/chromium or playwright these tests skip, except with ``CI=true``, where they fail.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+import viser
+
+from app.__main__ import create_app
+from app.robot import spec_from_arg
+from app.runner import pose_parts
+from app.session import Session
+
+pytestmark = pytest.mark.browser
+
+CHROMIUM = Path("/usr/bin/chromium")
+SCREENSHOT = Path(__file__).resolve().parent.parent / "app" / "screenshot.png"
+LAUNCH_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+
+
+def _require_browser() -> None:
+    """Skip without chromium/playwright; under CI=true, fail instead."""
+    missing = None
+    if not CHROMIUM.exists():
+        missing = f"{CHROMIUM} not found (apt-get install chromium)"
+    else:
+        try:
+            import playwright.sync_api  # noqa: F401
+        except ImportError:
+            missing = "playwright is not installed (pip install playwright)"
+    if missing:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"browser tests must run in CI: {missing}")
+        pytest.skip(missing)
+
+
+@dataclass
+class Tab:
+    page: object
+    session: Session
+    client_id: int
+
+    def drag(self, wxyz: np.ndarray, position: np.ndarray) -> None:
+        """A user's drag of /target, through the client's own message path."""
+        owner = str(self.client_id)
+        self.page.evaluate(
+            """([wxyz, position, owner]) => {
+                const send = window.__viserMutable.sendMessage;
+                send({type: 'TransformControlsDragStartMessage', name: '/target', owner});
+                send({type: 'TransformControlsUpdateMessage', name: '/target', wxyz, position,
+                      owner});
+                send({type: 'TransformControlsDragEndMessage', name: '/target', owner});
+            }""",
+            [list(map(float, wxyz)), list(map(float, position)), owner],
+        )
+
+    def node_names(self) -> list[str]:
+        return self.page.evaluate("() => Object.keys(window.__viserSceneTree.getState())")
+
+    def wait_text(self, text: str, timeout: float = 30.0) -> None:
+        self.page.get_by_text(text).first.wait_for(timeout=timeout * 1000)
+
+
+def _until(cond, timeout: float = 30.0, what: str = "condition") -> None:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+@pytest.fixture(scope="module")
+def served():
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    sessions = create_app(server, spec_from_arg(None))
+    yield server, sessions
+    server.stop()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    _require_browser()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=str(CHROMIUM), headless=True, args=LAUNCH_ARGS)
+        yield b
+        b.close()
+
+
+def _open(browser, served, dpr: float = 0.5, size=(1400, 900)) -> Tab:
+    server, sessions = served
+    before = set(sessions)
+    page = browser.new_page(viewport={"width": size[0], "height": size[1]})
+    page.goto(f"http://127.0.0.1:{server.get_port()}/?fixedDpr={dpr}")
+    page.get_by_text("Connected", exact=True).wait_for(timeout=30000)
+    _until(lambda: set(sessions) - before, 30, "the session")
+    cid = next(iter(set(sessions) - before))
+    session = sessions[cid]
+    assert session.wait_ready(60)
+    _until(
+        lambda: "/target" in page.evaluate("() => Object.keys(window.__viserSceneTree.getState())")
+    )
+    # The "software WebGL rendering" notice would cover part of the canvas.
+    page.add_style_tag(content=".mantine-Notifications-root { display: none !important; }")
+    return Tab(page, session, cid)
+
+
+@pytest.fixture(scope="module")
+def tab(browser, served) -> Tab:
+    t = _open(browser, served)
+    yield t
+    t.page.close()
+
+
+def _uplot_lengths(tab: Tab) -> list[int] | None:
+    uuid = tab.session.ui_result.plot._impl.uuid
+    return tab.page.evaluate(
+        """(uuid) => { const u = (window.__viserTestpoints.uplots || {})[uuid];
+                       return u ? u.chart.data.map(a => a.length) : null; }""",
+        uuid,
+    )
+
+
+def test_page_connects_and_robot_renders(tab: Tab):
+    """The page connects, the scene holds robot, ghosts, gizmo and grid, the canvas is drawn."""
+    from PIL import Image
+
+    names = tab.node_names()
+    for node in ("/robot/visual/link_1", "/target", "/grid", "/base_frame", "/ghosts", "/step"):
+        assert any(n.startswith(node) for n in names), node
+    png = tab.page.locator("canvas").first.screenshot(timeout=60000)
+    img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(float)
+    assert img.std() > 5.0, "the canvas is blank"
+    assert len(np.unique(img.reshape(-1, 3) // 16, axis=0)) > 20
+
+
+def test_gui_shows_methods_and_iteration_controls(tab: Tab):
+    """The panel offers FABRIK and CCD, the step slider, prev/play/next and the error plot."""
+    page, s = tab.page, tab.session
+    page.locator(f"[id='{s.ui_setup.method._impl.uuid}']").click()
+    assert page.get_by_role("option", name="CCD").is_visible()
+    assert page.get_by_role("option", name="FABRIK").is_visible()
+    page.keyboard.press("Escape")
+    assert page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]").count() == 1
+    for name in ("◀ Prev", "Play", "Next ▶", "Snap to end effector", "Near base", "Far"):
+        assert page.get_by_role("button", name=name).count() >= 1, name
+    assert page.get_by_text("Compare FABRIK + CCD").count() == 1
+    assert _uplot_lengths(tab) is not None
+
+
+def test_drag_brings_a_new_solve_to_readout_and_plot(tab: Tab):
+    """A drag of /target solves for the new pose; the readout and the plot in the page change."""
+    s = tab.session
+    start = len(s.published)
+    wxyz, pos = pose_parts(s._scene.presets["unreachable"])
+    tab.drag(wxyz, pos)
+    _until(lambda: len(s.published) > start and s.worker.wait_idle(0.1), 60, "the solve")
+    np.testing.assert_allclose(s.gizmo.position, pos, atol=1e-6)
+    assert not s.solved["fabrik"].result.converged
+    table = tab.page.locator("table").filter(has_text="converged")
+    _until(lambda: "no" in table.inner_text(), 30, "converged: no in the readout")
+    rows = table.inner_text()
+    assert f"iterations\t{s.solved['fabrik'].result.iterations}" in rows.replace(" ", "")
+    n = len(s.ui_result.plot.data[0])
+    _until(lambda: (_uplot_lengths(tab) or [0])[0] == n, 30, "the plot data")
+    # Back to a reachable target for the next tests (from the initial pose: a long trace).
+    s.ui_solver.start.value = "initial pose (paper)"
+    wxyz, pos = pose_parts(s._scene.presets["far"])
+    tab.drag(wxyz, pos)
+    _until(lambda: s.worker.wait_idle(0.1) and s.solved["fabrik"].result.converged, 60)
+
+
+def test_slider_changes_which_ghost_is_shown(tab: Tab):
+    """The step slider and the prev/next buttons change the step, its text and the ghosts."""
+    page, s = tab.page, tab.session
+    view = s.views["fabrik"]
+    assert len(view) > 3
+    n_end = len(s._scene.ghosts.links[0].batched_positions)
+    thumb = page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]")
+    thumb.press("Home")
+    _until(lambda: s.step == 0, 10, "step 0")
+    tab.wait_text("Step 0, start")
+    assert len(s._scene.ghosts.links[0].batched_positions) == 1  # only the start's copy
+    page.get_by_role("button", name="Next ▶").click()
+    _until(lambda: s.step == 1, 10, "step 1")
+    tab.wait_text("Forward reaching")
+    assert s._scene.step.gap.visible  # the detached base
+    assert len(s._scene.ghosts.links[0].batched_positions) <= n_end
+    page.get_by_role("button", name="◀ Prev").click()
+    _until(lambda: s.step == 0, 10, "back to step 0")
+    thumb.press("End")
+    _until(lambda: s.step == len(view) - 1, 10, "the last step")
+    assert s._scene.ghosts.links[0].visible
+
+
+def test_two_tabs_do_not_interfere(browser, served, tab: Tab):
+    """A drag in one tab solves there only; the other tab's target and results stay put."""
+    other = _open(browser, served)
+    try:
+        assert other.session is not tab.session
+        seen = len(other.session.published)
+        pose_other = np.array(other.session.gizmo.position)
+        s = tab.session
+        start = len(s.published)
+        wxyz, pos = pose_parts(s._scene.presets["near"])
+        tab.drag(wxyz, pos)
+        _until(lambda: len(s.published) > start and s.worker.wait_idle(0.1), 60, "the solve")
+        time.sleep(0.3)
+        assert len(other.session.published) == seen
+        np.testing.assert_allclose(other.session.gizmo.position, pose_other)
+        shown = other.page.evaluate("() => window.__viserMutable.nodePoseData['/target'].position")
+        np.testing.assert_allclose(shown, pose_other, atol=1e-6)
+    finally:
+        other.page.close()
+
+
+def test_screenshot_of_the_app(browser, served):
+    """Save app/screenshot.png: puma560, FABRIK vs CCD, a forward stage with its ghosts."""
+    t = _open(browser, served, dpr=1.0, size=(1600, 1250))
+    try:
+        s = t.session
+        s.ui_setup.compare.value = True
+        s.ui_solver.start.value = "initial pose (paper)"
+        s.set_target(s._scene.presets["far"])
+        _until(lambda: s.worker.wait_idle(0.1) and "ccd" in s.solved, 60)
+        view = s.views["fabrik"]
+        forward = np.flatnonzero(~view.attached)
+        k = int(forward[min(2, len(forward) - 1)])
+        s.ui_steps.step.value = k
+        t.wait_text("Forward reaching")
+        _until(lambda: (_uplot_lengths(t) or [0])[0] == len(s.ui_result.plot.data[0]), 30)
+        t.page.screenshot(timeout=90000)  # the first frames still fade the lighting in
+        time.sleep(1.0)
+        t.page.screenshot(path=str(SCREENSHOT), timeout=90000)
+        assert SCREENSHOT.stat().st_size > 50_000
+    finally:
+        t.page.close()
+
+
+def test_switch_robot(tab: Tab):
+    """Choosing iiwa7 in the dropdown replaces the robot in the page and solves for it."""
+    page, s = tab.page, tab.session
+    page.locator(f"[id='{s.ui_setup.robot._impl.uuid}']").click()
+    page.get_by_role("option", name="iiwa7").click()
+    _until(lambda: s.robot is not None and s.robot.spec.label == "iiwa7", 60, "the switch")
+    _until(lambda: s.worker.wait_idle(0.1) and s.views["fabrik"].q.shape[1] == 7, 60)
+    tab.wait_text("7 joints")
+    _until(lambda: any(n.endswith("/link_7") for n in tab.node_names()), 30, "iiwa7's nodes")
