@@ -19,7 +19,10 @@ import time
 
 import viser
 
+from dqfabrik import DQFabrikError
+
 from .robot import RobotSpec, load_robot, shipped_specs, spec_from_arg
+from .runner import presets
 from .scene import camera_pose
 from .session import Session
 
@@ -40,7 +43,8 @@ def create_app(
     server.scene.set_up_direction("+z")
     # Shadow maps give software WebGL (no GPU) banding on round links, and cost frame time.
     server.scene.configure_default_lights(cast_shadow=False)
-    position, look_at = camera_pose(load_robot(initial))
+    robot = load_robot(initial)
+    position, look_at = camera_pose(robot, list(presets(robot.chain).values())[:3])
     server.initial_camera.position = tuple(position)
     server.initial_camera.look_at = tuple(look_at)
 
@@ -67,8 +71,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--port", type=int, default=8080)
     parser.add_argument("--host", default="127.0.0.1")
     args = parser.parse_args(argv)
-    initial = spec_from_arg(args.robot, args.tip_link)
-    load_robot(initial)  # fail early, with the loader's message, on a bad URDF or tip link
+    try:  # fail early, with the loader's message, on a bad name, URDF or tip link
+        initial = spec_from_arg(args.robot, args.tip_link)
+        load_robot(initial)
+    except DQFabrikError as exc:
+        parser.error(str(exc))
     server = viser.ViserServer(host=args.host, port=args.port, verbose=False)
     create_app(server, initial)
     print(f"dqfabrik app: http://{args.host}:{server.get_port()}  (Ctrl+C to stop)", flush=True)

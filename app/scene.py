@@ -12,7 +12,9 @@ import numpy as np
 import viser
 from viser.extras import ViserUrdf
 
-from .robot import Robot, load_urdf_with_meshes, shoulder
+from dqfabrik.dq import translation as dqfabrik_translation
+
+from .robot import Robot, load_urdf_with_meshes
 from .runner import METHOD_COLORS, STAGE_COLORS, TraceView, ramp, stage_kind
 
 __all__ = [
@@ -34,15 +36,28 @@ OVERLAY_SCALE = 1.002
 """The compare overlay robot is drawn this much larger, for the same reason (2 mm at 1 m)."""
 
 
-def camera_pose(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
-    """``(position, look_at)`` of a camera that frames ``robot`` from the front-right, above."""
-    size = robot.size
-    centre = np.array([0.1 * size, 0.0, 0.5 * max(shoulder(robot.chain)[2], 0.25 * size)])
-    view = np.array([0.62, -0.74, 0.42])
+def camera_pose(
+    robot: Robot, targets: list[np.ndarray] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(position, look_at)`` of a camera that frames ``robot`` from the front-right, above.
+
+    What must be seen: the base, the joints at the initial pose and the ``targets`` (4, 4)
+    (the presets). The camera looks at the middle of their bounding box from 2.1 times its
+    half-diagonal away, shifted so that the robot sits left of the control panel.
+    """
+    chain = robot.chain
+    points = [np.zeros((1, 3)), dqfabrik_translation(chain.frames(chain.default_q()))]
+    points += [np.asarray(t)[:3, 3][None] for t in targets or []]
+    pts = np.concatenate(points)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    lo[2] = min(lo[2], 0.0)
+    radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.2)
+    view = np.array([0.56, -0.66, 0.38])
+    view /= np.linalg.norm(view)
     right = np.cross(-view, [0.0, 0.0, 1.0])
     right /= np.linalg.norm(right)
-    look_at = centre + 0.16 * size * right  # the panel covers the right of the canvas
-    return look_at + size * view, look_at
+    look_at = 0.5 * (lo + hi) + 0.3 * radius * right  # the panel covers the canvas's right
+    return look_at + 2.1 * radius * view, look_at
 
 
 def add_environment(target: Target, robot: Robot) -> list[viser.SceneNodeHandle]:
@@ -312,7 +327,7 @@ class TrailLayer:
             f"{name}/targets",
             np.zeros((1, 3)),
             (30, 30, 30),
-            point_size=0.02 * robot.size,
+            point_size=0.012 * robot.size,
             point_shape="diamond",
             precision="float32",
             visible=False,

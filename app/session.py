@@ -499,11 +499,11 @@ class Session:
                     self.ui_setup.robot.value = spec.label
             with self._quiet():
                 self.ui_circle.radius.value = round(0.15 * chain.reach, 3)
-            self._set_camera(robot)
+            self._set_camera(robot, list(marks.values())[:3])
         self.request_solve(fresh=True)
 
-    def _set_camera(self, robot: Robot) -> None:
-        position, look_at = camera_pose(robot)
+    def _set_camera(self, robot: Robot, targets: list[np.ndarray]) -> None:
+        position, look_at = camera_pose(robot, targets)
         if isinstance(self.target, viser.ViserServer):
             self.target.initial_camera.position = tuple(position)
             self.target.initial_camera.look_at = tuple(look_at)

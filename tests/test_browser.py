@@ -267,3 +267,16 @@ def test_switch_robot(tab: Tab):
     _until(lambda: s.worker.wait_idle(0.1) and s.views["fabrik"].q.shape[1] == 7, 60)
     tab.wait_text("7 joints")
     _until(lambda: any(n.endswith("/link_7") for n in tab.node_names()), 30, "iiwa7's nodes")
+
+
+def test_missing_chromium_skips_locally_and_fails_in_ci(monkeypatch):
+    """Without chromium the suite skips on a user's machine but fails when CI=true."""
+    import tests.test_browser as mod
+
+    monkeypatch.setattr(mod, "CHROMIUM", Path("/nonexistent/chromium"))
+    monkeypatch.delenv("CI", raising=False)
+    with pytest.raises(pytest.skip.Exception):
+        mod._require_browser()
+    monkeypatch.setenv("CI", "true")
+    with pytest.raises(pytest.fail.Exception, match="must run in CI"):
+        mod._require_browser()
