@@ -16,8 +16,25 @@ Usage::
     python -m app.latency                       # 6-DOF robots and iiwa7, FABRIK and CCD
     python -m app.latency --robots puma560 --moves 100 --methods fabrik
 
-Measured on the 2-core development machine (no GPU), dqfabrik as of this commit; see the
-report printed by the script for current numbers.
+Measured on the 2-core development machine (Intel Xeon, no GPU), Python 3.11.7, numpy 2.4.6,
+viser 1.1.1, dqfabrik at commit 24f24c6 (``--compare`` adds the "both" rows)::
+
+    robot        dof method    median      p90      max   solve iters   draw   (ms per drag)
+    puma560        6 FABRIK      12.5     15.5    138.0     6.1     3    4.7
+    puma560        6 CCD         11.4     16.3    103.3     4.8     3    4.6
+    puma560        6 both        14.0     19.0    180.9     7.7     6    4.7
+    ur5            6 FABRIK      12.6     33.6    303.7     6.0     3    4.6
+    ur5            6 CCD         11.9     28.3    198.4     4.9     3    4.7
+    kuka_kr_y5     6 FABRIK      11.4     14.6     15.2     5.3     2    4.3
+    kuka_kr_y5     6 CCD         10.4     12.5     13.6     4.1     2    4.4
+    kuka_kr_z5     6 FABRIK      10.2     13.3     64.9     4.6     2    3.5
+    kuka_kr_z5     6 CCD          9.4     11.6     13.6     3.5     2    3.8
+    iiwa7          7 FABRIK      10.7     14.0     17.5     5.0     2    3.7
+    iiwa7          7 CCD         11.8     13.7     15.5     4.9     3    5.2
+    iiwa7          7 both        14.7     16.6     22.0     7.9     5    5.1
+
+"solve" is the solver's share and "draw" the redraw's; the rest is message dispatch and
+thread hand-over. The max rows are the moves where a method stalls and refines or restarts.
 """
 
 from __future__ import annotations
@@ -105,6 +122,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--methods", nargs="*", default=["fabrik", "ccd"])
     parser.add_argument("--moves", type=int, default=60)
     parser.add_argument("--radius", type=float, default=0.06, help="path radius (m)")
+    parser.add_argument(
+        "--compare", action="store_true", help="also measure compare mode (FABRIK + CCD per drag)"
+    )
     args = parser.parse_args(argv)
     specs = {s.label: s for s in shipped_specs()}
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
@@ -120,10 +140,13 @@ def main(argv: list[str] | None = None) -> None:
                 session.worker.submit("robot", specs[name])
                 time.sleep(0.1)
                 session.wait_ready(60)
-            for method in args.methods:
+            runs = [(m, False) for m in args.methods] + [("fabrik", True)] * args.compare
+            for method, compare in runs:
                 label = "FABRIK" if method == "fabrik" else "CCD"
                 session.ui_setup.method.value = label
+                session.ui_setup.compare.value = compare
                 session.worker.wait_idle(60)
+                label = "both" if compare else label
                 r = measure(server, session, args.moves, args.radius)
                 print(
                     f"{name:<12} {session.robot.chain.dof:>3} {label:<7} {r['median']:>8.1f} "
