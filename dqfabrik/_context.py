@@ -11,8 +11,9 @@ from . import dq
 from ._kernels import Limits, frame_points, z_quats
 from .chain import Chain
 
-Recorder = Callable[[str, np.ndarray, np.ndarray | None], None]
-"""``record(stage, frames (1, dof + 1, 8), z (1, dof) or None)``: appends a trace row."""
+Recorder = Callable[..., None]
+"""``record(stage, frames (1, dof + 1, 8), z (1, dof) or None, base (1, 8) = None)``: appends
+a trace row; ``base`` is the base frame's pose when a stage has moved it."""
 
 
 def axis_groups(

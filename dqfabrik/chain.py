@@ -203,14 +203,18 @@ class Chain:
         """Tip pose as a unit DQ ``(..., 8)`` in the base frame."""
         return self.frames(q)[..., -1, :]
 
-    def link_poses(self, frames: np.ndarray) -> np.ndarray:
+    def link_poses(self, frames: np.ndarray, base: np.ndarray | None = None) -> np.ndarray:
         """Poses ``(..., L, 8)`` of :attr:`link_names` in the base frame, from ``frames``.
 
-        ``frames`` is ``(..., dof + 1, 8)`` as returned by :meth:`frames` (or a trace row: a
-        detached FABRIK stage gives the links where that stage drew them).
+        ``frames`` is ``(..., dof + 1, 8)`` as returned by :meth:`frames`, or trace rows with
+        their ``base (..., 8)`` poses: a detached FABRIK stage then gives every link, the base's
+        own included, where that stage put it.
         """
         frames = np.asarray(frames, dtype=float)
-        with_base = np.concatenate([dq.identity(frames.shape[:-2] + (1,)), frames], axis=-2)
+        if base is None:
+            base = dq.identity(frames.shape[:-2])
+        base = np.broadcast_to(np.asarray(base, dtype=float), frames.shape[:-2] + (8,))
+        with_base = np.concatenate([base[..., None, :], frames], axis=-2)
         return dq.mul(with_base[..., self.link_parents, :], self.link_offsets)
 
     def axes_in_base(self, frames: np.ndarray) -> np.ndarray:

@@ -160,7 +160,7 @@ def fabrik_iteration(
             # The hanging chain is the chain of the new rotations, moved so its tip stays put.
             shape = ctx.frames(z)
             base = dq.mul(hanging_tip, dq.conj(shape[:, -1]))
-            record(fwd, dq.mul(base[:, None, :], shape), None)
+            record(fwd, dq.mul(base[:, None, :], shape), None, base)
         frames = _backward(ctx, z, goal, joints, folded)
         if record is not None:
             record(bwd, frames, z)

@@ -17,6 +17,8 @@ class Trace:
         frames: ``(S, dof + 1, 8)`` unit DQs of every joint frame and the tip in the base frame
             after the step. After a FABRIK forward stage the chain hangs from the target and its
             base has left its place: draw those rows as a skeleton.
+        base: ``(S, 8)`` the base frame's pose in the (fixed) base frame: the identity, except
+            after a forward stage, where the hanging chain has carried it away.
         iteration: ``(S,)`` the iteration the step belongs to (0 for the start), counted over
             all attempts.
         stage: ``(S,)`` strings: ``"start"``; FABRIK's ``"forward"``, ``"backward"`` and
@@ -33,6 +35,7 @@ class Trace:
     """
 
     frames: np.ndarray
+    base: np.ndarray
     iteration: np.ndarray
     stage: np.ndarray
     attempt: np.ndarray

@@ -45,6 +45,7 @@ SLOW_PATIENCE = 3  # slow iterations in a row before refine takes over
 REFINE_NEAR = 20.0  # refine takes over within this many tolerances of the target
 REFINE_DAMPING = 0.05  # initial Levenberg-Marquardt damping (m)
 MAX_ATTEMPTS = 25
+_IDENTITY = dq.identity()
 
 
 # ------------------------------------------------------------------------------- input
@@ -126,12 +127,23 @@ class _TraceRows:
     stage: list = field(default_factory=list)
     attempt: list = field(default_factory=list)
     z: list = field(default_factory=list)
+    base: list = field(default_factory=list)
     keep: list = field(default_factory=lambda: [0])  # rows of the answer's attempt, to the answer
 
-    def add(self, stage: str, fr: np.ndarray, zz: np.ndarray | None, it: int, att: int) -> None:
-        """Append a row: frames ``(1, dof + 1, 8)``, pairs ``(1, dof)`` or None (errors are
-        computed for all kept rows at once, at the end)."""
+    def add(
+        self,
+        stage: str,
+        fr: np.ndarray,
+        zz: np.ndarray | None,
+        base: np.ndarray | None = None,
+        *,
+        it: int,
+        att: int,
+    ) -> None:
+        """Append a row: frames ``(1, dof + 1, 8)``, pairs ``(1, dof)`` or None, the base pose
+        ``(1, 8)`` if it has moved (errors come for all kept rows at once, at the end)."""
         self.frames.append(fr[0].copy())
+        self.base.append(_IDENTITY if base is None else base[0].copy())
         self.iteration.append(it)
         self.stage.append(stage)
         self.attempt.append(att)
@@ -212,7 +224,7 @@ def _run(
     max_attempts = np.where(far, 1, MAX_ATTEMPTS)
     rows = _TraceRows() if trace else None
     if trace:
-        rows.add("start", frames, z, 0, 0)
+        rows.add("start", frames, z, it=0, att=0)
 
     while True:
         active = np.flatnonzero(~st.done & (st.iters < max_iter))
@@ -232,7 +244,7 @@ def _run(
             st.z[polish] = zp
             new_frames[st.refining[active]] = fp
             if trace:
-                rows.add("refine", fp, zp, it_now, att_now)
+                rows.add("refine", fp, zp, it=it_now, att=att_now)
         st.iters[active] += 1
         better = _bookkeep(st, active, score(new_frames, targets[active]), ctx.refine)
         if trace and better[0]:
@@ -261,8 +273,8 @@ def _run(
                         "restart",
                         fr,
                         st.z[fresh_start],
-                        int(st.iters[0]),
-                        int(st.attempts[0]) - 1,
+                        it=int(st.iters[0]),
+                        att=int(st.attempts[0]) - 1,
                     )
 
     q = ctx.limits.angles(st.best_z, q0)
@@ -322,6 +334,7 @@ def _finish_trace(
     pos, half_sin = pose_errors(frames[:, -1], target)
     return Trace(
         frames=frames,
+        base=np.array([rows.base[i] for i in keep]),
         iteration=np.array([rows.iteration[i] for i in keep], dtype=np.int64),
         stage=np.array([rows.stage[i] for i in keep]),
         attempt=np.array([rows.attempt[i] for i in keep], dtype=np.int64),

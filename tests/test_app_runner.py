@@ -152,6 +152,7 @@ def test_moved_joint_is_the_one_that_turned_most(puma):
     )
     tr = dqfabrik.Trace(
         frames=puma.frames(qs),
+        base=dqfabrik.dq.identity((3,)),
         iteration=np.array([0, 1, 2]),
         stage=np.array(["start", "sweep", "sweep"]),
         attempt=np.zeros(3, dtype=int),
@@ -235,6 +236,7 @@ def test_refine_and_restart_text(puma):
     qs = np.stack([q0, q0 + 0.1, q0 + 0.2])
     tr = dqfabrik.Trace(
         frames=puma.frames(qs),
+        base=dqfabrik.dq.identity((3,)),
         iteration=np.array([0, 5, 6]),
         stage=np.array(["start", "restart", "refine"]),
         attempt=np.array([0, 1, 1]),

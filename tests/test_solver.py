@@ -153,6 +153,14 @@ def test_forward_stage_hangs_the_chain_from_the_target():
     np.testing.assert_allclose(dq.to_matrix(fwd[-1]), T[0], atol=1e-9)
     start = res.trace.frames[0]
     assert np.linalg.norm(dq.translation(fwd[0]) - dq.translation(start[0])) > 1e-3
+    # The trace's base pose places the hanging chain: base (.) FK(q) is the forward row, for
+    # the joint angles of the backward stage that follows it (which starts from them).
+    row = int(np.flatnonzero(res.trace.stage == "forward-pose")[0])
+    base = res.trace.base[row]
+    assert np.linalg.norm(dq.translation(base)) > 1e-3
+    np.testing.assert_array_equal(res.trace.base[res.trace.stage != "forward-pose"][:, 0], 1.0)
+    links = chain.link_poses(fwd, base)
+    np.testing.assert_allclose(links[0], base, atol=1e-12)  # the base link rides along
 
 
 def test_no_trigonometry_inside_the_iterations(monkeypatch):
