@@ -252,23 +252,23 @@ def _wrap(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
-def joint_angles(chain: dqfabrik.Chain, frames: np.ndarray, q: np.ndarray) -> np.ndarray:
+def joint_angles(
+    chain: dqfabrik.Chain, frames: np.ndarray, q: np.ndarray, base: np.ndarray
+) -> np.ndarray:
     """``(S, dof)`` joint angles per trace row: ``q`` where known, else read from the frames.
 
-    A forward-stage row has no ``q`` (its base has left its place), but joint ``j >= 1``'s
-    angle is still the twist of ``offsets[j]^-1 F_{j-1}^-1 F_j`` about its axis; joint 0's
-    needs the base and stays NaN there.
+    A forward-stage row has no ``q`` (its base has left its place), but each joint's angle is
+    still the twist of ``offsets[j]^-1 F_{j-1}^-1 F_j`` about its axis, with ``F_{-1}`` the
+    row's (detached) base pose.
     """
     out = np.array(q, dtype=float, copy=True)
     missing = np.isnan(out).any(axis=1)
     if np.any(missing):
         fr = frames[missing]
-        rel = dq.mul(dq.conj(fr[:, :-2]), fr[:, 1:-1])  # F_{j-1}^-1 F_j, j = 1..dof-1
-        local = dq.mul(dq.conj(chain.offsets[1 : chain.dof]), rel)
-        ang = dq.angle_about_axis(local[..., :4], chain.axes[1:])
-        block = np.full((fr.shape[0], chain.dof), np.nan)
-        block[:, 1:] = ang
-        out[missing] = block
+        prev = np.concatenate([base[missing][:, None, :], fr[:, :-2]], axis=1)
+        rel = dq.mul(dq.conj(prev), fr[:, :-1])  # F_{j-1}^-1 F_j, j = 0..dof-1
+        local = dq.mul(dq.conj(chain.offsets[: chain.dof]), rel)
+        out[missing] = dq.angle_about_axis(local[..., :4], chain.axes)
     return out
 
 
@@ -282,11 +282,11 @@ class TraceView:
         attached: ``(S,)`` bool, rows that are joint configurations (not a forward stage).
         q: ``(S, dof)`` the trace's joint angles (NaN rows for forward stages).
         link_poses: ``(S, L, 8)`` poses of ``chain.link_names`` per row (detached rows too).
-        points: ``(S, dof + 2, 3)`` skeleton points: the base origin (NaN when detached), the
-            joint origins, the tip.
+        points: ``(S, dof + 2, 3)`` skeleton points: the base origin (where a forward stage
+            carried it), the joint origins, the tip.
         delta: ``(S, dof)`` each joint's turn (rad) since the last row where it was known.
         moved: ``(S,)`` index of the joint that turned most in the row (-1: none).
-        base_gap: ``(S,)`` how far joint 0's origin is from its place (m): FABRIK's detached base.
+        base_gap: ``(S,)`` how far the base has left its place (m): FABRIK's detached base.
         position_error, orientation_error: ``(S,)`` m and rad.
     """
 
@@ -319,13 +319,13 @@ class TraceView:
         """Turn ``trace`` into arrays (one vectorised pass over all rows)."""
         frames = np.asarray(trace.frames)
         attached = ~np.isnan(trace.q).any(axis=1)
-        link_poses = chain.link_poses(frames)
+        base_pose = np.asarray(trace.base)
+        link_poses = chain.link_poses(frames, base_pose)
         joints = dq.translation(frames)  # (S, dof + 1, 3): joint origins and tip
-        base = np.where(attached[:, None], 0.0, np.nan)[:, None, :] * np.ones((1, 1, 3))
+        base = dq.translation(base_pose)[:, None, :]
         points = np.concatenate([base, joints], axis=1)
-        home0 = dq.translation(chain.offsets[0])
-        base_gap = np.linalg.norm(joints[:, 0] - home0, axis=-1)
-        angles = joint_angles(chain, frames, trace.q)
+        base_gap = np.linalg.norm(base[:, 0], axis=-1)
+        angles = joint_angles(chain, frames, trace.q, base_pose)
         delta = np.full_like(angles, np.nan)
         last = np.full(chain.dof, np.nan)
         for k in range(len(angles)):
@@ -396,8 +396,8 @@ class TraceView:
     def skeleton(self, rows: np.ndarray, fade: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """Line segments ``(N, 2, 3)`` and colours ``(N, 2, 3)`` uint8 of the rows' skeletons.
 
-        Consecutive skeleton points are joined (base to joint 0 only when attached, zero-length
-        links skipped); the colour is the stage's, faded toward light grey for older rows.
+        Consecutive skeleton points are joined (zero-length links skipped); the colour is the
+        stage's, faded toward light grey for older rows.
         """
         segs, cols = [], []
         n = len(rows)

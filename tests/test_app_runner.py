@@ -108,7 +108,7 @@ def test_paper_only_switches_refine_and_folding_off(puma, marks):
 
 
 def test_trace_view_shapes_and_skeleton_points(puma, far_solve):
-    """Link poses per row, skeleton points = base, joint origins and tip (base NaN if detached)."""
+    """Link poses per row, skeleton points = base (where the trace puts it), joint origins, tip."""
     tr = far_solve["fabrik"].result.trace
     v = _view(puma, far_solve)
     S = len(tr)
@@ -117,7 +117,8 @@ def test_trace_view_shapes_and_skeleton_points(puma, far_solve):
     assert v.points.shape == (S, puma.dof + 2, 3)
     np.testing.assert_array_equal(v.attached, ~np.isnan(tr.q).any(axis=1))
     assert {runner.stage_kind(s) for s in v.stage[~v.attached]} == {"forward"}
-    assert np.isnan(v.points[~v.attached, 0]).all()
+    np.testing.assert_allclose(v.points[:, 0], dq.translation(tr.base), atol=1e-12)
+    assert np.linalg.norm(v.points[~v.attached, 0], axis=-1).max() > 1e-3
     np.testing.assert_allclose(v.points[v.attached, 0], 0.0)
     for k in np.flatnonzero(v.attached):
         np.testing.assert_allclose(v.points[k, 1:], dq.translation(puma.frames(tr.q[k])), atol=1e-9)
@@ -131,13 +132,21 @@ def test_forward_rows_detach_the_base(puma, far_solve):
 
 
 def test_joint_angles_read_back_from_frames(puma, far_solve):
-    """Angles of joints 1.. read from frames alone equal the trace's q (joint 0 needs the base)."""
+    """Angles read from frames and base alone equal the trace's q; on forward rows they are
+    the angles the backward stage then starts from."""
     tr = far_solve["fabrik"].result.trace
     rows = ~np.isnan(tr.q).any(axis=1)
-    blind = runner.joint_angles(puma, tr.frames[rows], np.full_like(tr.q[rows], np.nan))
-    assert np.isnan(blind[:, 0]).all()
-    diff = runner._wrap(blind[:, 1:] - tr.q[rows][:, 1:])
-    assert np.abs(diff).max() < 1e-9
+    blind = runner.joint_angles(
+        puma, tr.frames[rows], np.full_like(tr.q[rows], np.nan), tr.base[rows]
+    )
+    assert np.abs(runner._wrap(blind - tr.q[rows])).max() < 1e-9
+    forward = np.flatnonzero(~rows)
+    fwd = runner.joint_angles(puma, tr.frames, tr.q, tr.base)[forward]
+    assert np.all(np.isfinite(fwd))
+    # The hanging chain is base (.) FK(angles): its frames come back from those angles.
+    k = forward[0]
+    again = dq.mul(tr.base[k], puma.frames(fwd[0]))
+    np.testing.assert_allclose(dq.to_matrix(again), dq.to_matrix(tr.frames[k]), atol=1e-9)
 
 
 def test_moved_joint_is_the_one_that_turned_most(puma):
