@@ -24,7 +24,9 @@ from app.session import Session
 pytestmark = pytest.mark.browser
 
 CHROMIUM = Path("/usr/bin/chromium")
-SCREENSHOT = Path(__file__).resolve().parent.parent / "app" / "screenshot.png"
+# The README's picture: the screenshot test saves it only when asked, so that the tests leave
+# the checkout clean:  DQFABRIK_SCREENSHOT=app/screenshot.png python -m pytest -k screenshot
+SCREENSHOT_ENV = "DQFABRIK_SCREENSHOT"
 LAUNCH_ARGS = [
     "--headless",
     "--no-sandbox",
@@ -235,8 +237,9 @@ def test_two_tabs_do_not_interfere(browser, served, tab: Tab):
         other.page.close()
 
 
-def test_screenshot_of_the_app(browser, served):
-    """Save app/screenshot.png: puma560, FABRIK vs CCD, a forward stage with its ghosts."""
+def test_screenshot_of_the_app(browser, served, tmp_path):
+    """A screenshot of puma560, FABRIK vs CCD, a forward stage with its ghosts (the README's
+    picture when $DQFABRIK_SCREENSHOT names where to save it)."""
     t = _open(browser, served, dpr=1.0, size=(1600, 1250))
     try:
         s = t.session
@@ -252,8 +255,9 @@ def test_screenshot_of_the_app(browser, served):
         _until(lambda: (_uplot_lengths(t) or [0])[0] == len(s.ui_result.plot.data[0]), 30)
         t.page.screenshot(timeout=90000)  # the first frames still fade the lighting in
         time.sleep(1.0)
-        t.page.screenshot(path=str(SCREENSHOT), timeout=90000)
-        assert SCREENSHOT.stat().st_size > 50_000
+        shot = Path(os.environ.get(SCREENSHOT_ENV) or tmp_path / "screenshot.png")
+        t.page.screenshot(path=str(shot), timeout=90000)
+        assert shot.stat().st_size > 50_000
     finally:
         t.page.close()
 
