@@ -33,8 +33,8 @@ Closing the paper's gaps:
   position algorithm"): the forward stage hangs the chain from the target pose, every joint
   takes part, and the backward stage aligns the tip's frame points too; Algorithm 2 then still
   turns the wrist. Measured on the shipped 6- and 7-DOF arms (300 FK targets each, full pose):
-  without refine it converged on 92-98 % against 95-98 % for the paper's passes (better on the
-  iiwa only); with refine, on 100 % against 99.7-100 %, in 10-25 mean iterations against 12-23.
+  without refine it converged on 92-98 % against 95.7-97.7 % for the paper's passes; with
+  refine both reach 100 %, in 8.5-17.5 mean iterations against 9.2-17.9.
   It is on by default beside refine; with refine off, the paper's passes do better. With
   ``fold_orientation=False`` the paper's method runs as written: position passes over the
   position joints only, grouped by direction of rotation (steps 1-8), then Algorithm 2 on the
