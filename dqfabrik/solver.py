@@ -7,15 +7,22 @@ over the batch, and targets leave the batch when they converge or run out of bud
 Stopping and restarting (gaps the paper leaves open):
 
 * A target already within tolerance gets 0 iterations.
-* Unreachable targets and stalls: after every iteration the error (the larger of position
-  error over ``tol`` and orientation error over ``orientation_tol``) is compared with the best
-  of the attempt. When it has not improved by 1% for ``patience`` iterations, the attempt has
-  stalled: the ``refine`` stage takes over if enabled, and when that stalls as well the target
-  restarts from a random configuration inside the limits (seeded by ``seed``), as TRAC-IK
-  does. The answer is the best configuration over all attempts, so an unreachable target ends
-  as close as the arm got, with finite errors and ``converged=False``.
-* Near the base and at full stretch the one-joint-at-a-time aims degrade but never divide by
-  zero (see :func:`~dqfabrik._kernels.aim`); the stall rule ends what does not progress.
+* The score of an iteration is the larger of position error over ``tol`` and orientation
+  error over ``orientation_tol``; 1 or less has converged.
+* With ``refine`` on, the refine stage takes over an attempt once the score is under
+  ``REFINE_NEAR``, or after ``SLOW_PATIENCE`` iterations that each kept more than
+  ``SLOW_RATIO`` of it (one joint at a time closes the last part of an error slowly), or when
+  the attempt stalls.
+* Stalls and unreachable targets: an attempt (or its refine phase) that has not improved its
+  best score by 1% for ``PATIENCE`` iterations has stalled; the target then restarts from a
+  random configuration inside the limits (seeded by ``seed``), as TRAC-IK does, up to
+  ``MAX_ATTEMPTS`` and the iteration budget. A target farther from the first joint than the
+  summed link lengths gets one attempt only. The answer is the best configuration over all
+  attempts, so an unreachable target ends as close as the arm got, with finite errors and
+  ``converged=False``.
+* Near the base and at full stretch (singular configurations) the one-joint-at-a-time aims
+  degrade but never divide by zero (see :func:`~dqfabrik._kernels.aim`), the refine stage's
+  damping keeps its steps bounded there, and the stall rule ends what does not progress.
 """
 
 from __future__ import annotations
