@@ -328,3 +328,25 @@ def test_joints_grouped_by_direction_of_rotation_as_the_paper_does(name):
     )
     assert ctx.passes == ((0,), (1, 2)) and ctx.wrist == (3, 4, 5)
     assert axis_groups(dqfabrik.robots.load("planar3")) == [[0, 1, 2]]
+
+
+@pytest.mark.parametrize("seed", [100, 103, 112])
+def test_random_arms_are_solved(tmp_path, seed):
+    """Arms of random geometry (random rpy, axes, limits, fixed joints, branches; see
+    test_urdf_random) are solved like the shipped ones: position and full pose, by yourdfpy."""
+    from dqfabrik import Chain
+    from tests.test_urdf_random import random_arm
+
+    rng = np.random.default_rng(seed)
+    text, _, _ = random_arm(rng, dof=int(rng.integers(5, 8)))
+    path = tmp_path / "arm.urdf"
+    path.write_text(text)
+    chain = Chain.from_urdf(path)
+    T = chain.fk(joint_samples(chain, rng, 40))
+    ref = ReferenceFK(chain, path)
+    pos, _ = ref.errors(dqfabrik.solve_batch(chain, T[:, :3, 3]).q, T[:, :3, 3])
+    assert np.mean(pos < MM) >= 0.95
+    res = dqfabrik.solve_batch(chain, T)
+    assert np.all(res.q >= chain.lower - 1e-9) and np.all(res.q <= chain.upper + 1e-9)
+    pos, ori = ref.errors(res.q, T)
+    assert np.mean((pos < MM) & (ori < DEG)) >= 0.95
