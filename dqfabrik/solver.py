@@ -27,7 +27,7 @@ Stopping and restarting (gaps the paper leaves open):
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import partial
 
 import numpy as np
@@ -351,6 +351,40 @@ def _finish_trace(
     )
 
 
+def _solve(
+    chain,
+    targets,
+    batch,
+    q0,
+    method,
+    orientation,
+    limits,
+    tol,
+    orientation_tol,
+    max_iter,
+    trace,
+    seed,
+    refine,
+    fold_orientation,
+) -> tuple[BatchResult, Trace | None]:
+    """Check every argument, then run: the one path behind solve and solve_batch."""
+    tgt, has_ori = _parse_targets(targets, batch=batch)
+    ctx, budget = _context(
+        chain,
+        method,
+        orientation,
+        has_ori,
+        limits,
+        tol,
+        orientation_tol,
+        fold_orientation,
+        refine,
+        max_iter,
+    )
+    q_start = _parse_q0(chain, q0, len(tgt), limits)
+    return _run(ctx, method, tgt, q_start, budget, seed, trace, has_ori)
+
+
 def _context(
     chain,
     method,
@@ -416,41 +450,34 @@ def solve(
         max_iter: iteration budget over all attempts; ``None``: 300.
         trace: also return every step (see :class:`~dqfabrik.result.Trace`).
         seed: seeds the restarts.
-        refine: beyond the paper: polish with damped least squares when the method stalls.
+        refine: beyond the paper: polish with damped least squares when the method slows down
+            or stalls (trace stage ``"refine"``).
         fold_orientation: beyond the paper (FABRIK): carry the target frame through both
-            stages instead of the paper's separate orientation stage (Algorithm 2).
+            stages (``"forward-pose"``, ``"backward-pose"``), every joint taking part, before
+            Algorithm 2; ``False``: the paper's position passes and Algorithm 2.
 
     Returns:
         An :class:`~dqfabrik.result.IKResult`.
     """
-    tgt, has_ori = _parse_targets(target, batch=False)
-    ctx, budget = _context(
+    if q0 is not None and np.ndim(q0) != 1:
+        raise DQFabrikError(f"q0 must have shape ({chain.dof},), got shape {np.shape(q0)}")
+    res, tr = _solve(
         chain,
+        target,
+        False,
+        q0,
         method,
         orientation,
-        has_ori,
         limits,
         tol,
         orientation_tol,
-        fold_orientation,
-        refine,
         max_iter,
+        trace,
+        seed,
+        refine,
+        fold_orientation,
     )
-    q_start = _parse_q0(chain, q0, 1, limits)
-    if q_start.ndim != 2 or (q0 is not None and np.asarray(q0).ndim != 1):
-        raise DQFabrikError(f"q0 must have shape ({chain.dof},), got {np.shape(q0)}")
-    res, tr = _run(ctx, method, tgt, q_start, budget, seed, trace, has_ori)
-    out = res[0]
-    return IKResult(
-        q=out.q,
-        converged=out.converged,
-        iterations=out.iterations,
-        position_error=out.position_error,
-        orientation_error=out.orientation_error,
-        attempts=out.attempts,
-        limited=out.limited,
-        trace=tr,
-    )
+    return replace(res[0], trace=tr)
 
 
 def solve_batch(
@@ -473,19 +500,20 @@ def solve_batch(
     ``targets`` is ``(N, 4, 4)``, ``(N, 8)`` or ``(N, 3)``; ``q0`` is ``(dof,)`` or
     ``(N, dof)``. Returns a :class:`~dqfabrik.result.BatchResult` (no trace).
     """
-    tgt, has_ori = _parse_targets(targets, batch=True)
-    ctx, budget = _context(
+    res, _ = _solve(
         chain,
+        targets,
+        True,
+        q0,
         method,
         orientation,
-        has_ori,
         limits,
         tol,
         orientation_tol,
-        fold_orientation,
-        refine,
         max_iter,
+        False,
+        seed,
+        refine,
+        fold_orientation,
     )
-    q_start = _parse_q0(chain, q0, len(tgt), limits)
-    res, _ = _run(ctx, method, tgt, q_start, budget, seed, False, has_ori)
     return res
