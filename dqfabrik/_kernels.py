@@ -187,12 +187,12 @@ def turn_points(origin: np.ndarray, rot: np.ndarray, pts: np.ndarray) -> np.ndar
     """Points ``(N, K, 3)`` turned by ``rot (N, 3, 3)`` about lines through ``origin (N, 3)``:
     the action ``o + R (p - o)`` of the screw DQ on points."""
     o = origin[:, None, :]
-    return np.einsum("nij,nkj->nki", rot, pts - o) + o
+    return np.matmul(pts - o, rot.transpose(0, 2, 1)) + o
 
 
 def turn_vectors(rot: np.ndarray, vecs: np.ndarray) -> np.ndarray:
     """Vectors ``(N, K, 3)`` turned by ``rot (N, 3, 3)``."""
-    return np.einsum("nij,nkj->nki", rot, vecs)
+    return np.matmul(vecs, rot.transpose(0, 2, 1))
 
 
 def frame_points(frames: np.ndarray, scale: float) -> np.ndarray:
