@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections import deque
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -60,6 +61,7 @@ class Published:
     solve_ms: dict[str, float]
     iterations: dict[str, int]
     draw_ms: float
+    target: np.ndarray  # (4, 4) the pose that was solved for
 
     @property
     def latency_ms(self) -> float:
@@ -123,6 +125,11 @@ class Session:
         self._local = threading.local()
         self._seq = 0
         self._published: list[Published] = []
+        # Values the server last wrote into the typed pose fields. The page may send a field's
+        # value back after the server set it; such an echo (of this or an older value) is not
+        # a user's edit and must not move the target back.
+        self._shown_position: deque[tuple[float, ...]] = deque(maxlen=64)
+        self._shown_rpy: deque[tuple[float, ...]] = deque(maxlen=64)
         self._published_cond = threading.Condition()
         self._scene: _Scene | None = None
         self._state = _State()
@@ -203,6 +210,24 @@ class Session:
         if sync:
             self._sync_fields(pose)
         return self.request_solve() if solve else -1
+
+    def wait_drawn(self, position: np.ndarray, timeout: float = 30.0) -> Published | None:
+        """Block until a solve for a target at ``position`` (m) is drawn and nothing newer is
+        pending; ``None`` on timeout. What a test waits for after a drag from the page, whose
+        messages reach the server in their own time."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            done = self.published
+            last = done[-1] if done else None
+            if (
+                last is not None
+                and np.allclose(last.target[:3, 3], position, atol=1e-6)
+                and last.seq == self._seq
+                and self.worker.wait_idle(0.05)
+            ):
+                return last
+            time.sleep(0.02)
+        return None
 
     def wait_published(self, seq: int, timeout: float = 30.0) -> Published | None:
         """Block until request ``seq`` (or a newer one) is drawn; ``None`` on timeout."""
@@ -329,10 +354,13 @@ class Session:
             self._sync_fields(pose_matrix(scene.gizmo.wxyz, scene.gizmo.position))
         self.request_solve()
 
-    def _on_fields(self, _event: object) -> None:
+    def _on_fields(self, event: viser.GuiEvent) -> None:
         scene = self._scene
-        if self._is_quiet() or scene is None:
-            return
+        if self._is_quiet() or scene is None or event.client is None:
+            return  # set by the server itself
+        shown = self._shown_position if event.target is self.ui_target.position else self._shown_rpy
+        if any(np.allclose(event.target.value, v, atol=1e-9) for v in shown):
+            return  # the page echoing a value the server showed, not an edit
         pose = pose_matrix(rpy_to_wxyz(self.ui_target.rpy.value), self.ui_target.position.value)
         current = pose_matrix(scene.gizmo.wxyz, scene.gizmo.position)
         if np.allclose(pose, current, atol=1e-5):
@@ -560,9 +588,13 @@ class Session:
 
     def _sync_fields(self, pose: np.ndarray) -> None:
         wxyz, pos = pose_parts(pose)
+        position = tuple(float(v) for v in np.round(pos, 4))
+        rpy = tuple(float(v) for v in np.round(wxyz_to_rpy(wxyz), 2))
+        self._shown_position.append(position)
+        self._shown_rpy.append(rpy)
         with self._quiet():
-            self.ui_target.position.value = tuple(np.round(pos, 4))
-            self.ui_target.rpy.value = tuple(np.round(wxyz_to_rpy(wxyz), 2))
+            self.ui_target.position.value = position
+            self.ui_target.rpy.value = rpy
 
     def _publish(
         self, req: SolveRequest, scene: _Scene, solved: dict[str, Solved]
@@ -602,6 +634,7 @@ class Session:
             solve_ms={m: s.ms for m, s in solved.items()},
             iterations={m: s.result.iterations for m, s in solved.items()},
             draw_ms=(t1 - t0) * 1e3,
+            target=req.target,
         )
         with self._published_cond:
             self._published.append(record)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -72,16 +73,39 @@ def test_burst_of_drags_newest_wins(app):
     np.testing.assert_allclose(s.ui_target.position.value, np.round(path[-1], 4), atol=1e-4)
 
 
+def _typed(s: Session, handle, value) -> None:
+    """A user's edit of a field: the value lands, then the callback runs with the client set
+    (what viser does for a browser's update; a server-side assignment has ``client=None``)."""
+    handle.value = value
+    s._on_fields(SimpleNamespace(client="a browser tab", target=handle))
+
+
 def test_typed_fields_move_the_gizmo(app):
     """Typing a position and orientation moves the gizmo and solves for it."""
     _, s = app
     pos = np.array([0.45, 0.1, 0.6])
-    s.ui_target.rpy.value = (180.0, 0.0, 30.0)
-    s.ui_target.position.value = tuple(pos)
+    _typed(s, s.ui_target.rpy, (180.0, 0.0, 30.0))
+    _typed(s, s.ui_target.position, tuple(pos))
     _settle(s)
     np.testing.assert_allclose(s.gizmo.position, pos, atol=1e-9)
     q = rpy_to_wxyz([180.0, 0.0, 30.0])
     assert min(np.abs(s.gizmo.wxyz - q).max(), np.abs(s.gizmo.wxyz + q).max()) < 1e-6
+
+
+def test_field_echoes_do_not_move_the_target(app):
+    """The page sending back a value the server showed (even an older one) is no edit."""
+    server, s = app
+    first, second = s._scene.presets["near"], s._scene.presets["far"]
+    s.set_target(first)
+    _settle(s)
+    echo = s.ui_target.position.value
+    s.set_target(second)
+    _settle(s)
+    seq = s._seq
+    _typed(s, s.ui_target.position, echo)  # a late echo of the first pose's field value
+    _settle(s)
+    assert s._seq == seq
+    np.testing.assert_allclose(s.gizmo.position, pose_parts(second)[1], atol=1e-9)
 
 
 def test_presets_and_snap(app):

@@ -75,6 +75,12 @@ class Tab:
             [list(map(float, wxyz)), list(map(float, position)), owner],
         )
 
+    def drag_and_wait(self, wxyz: np.ndarray, position: np.ndarray, timeout: float = 60) -> None:
+        """Drag, then wait until the server has drawn the solve for the dragged pose (the
+        messages reach it over the websocket in their own time)."""
+        self.drag(wxyz, position)
+        assert self.session.wait_drawn(position, timeout) is not None, "the drag's solve"
+
     def node_names(self) -> list[str]:
         return self.page.evaluate("() => Object.keys(window.__viserSceneTree.getState())")
 
@@ -174,23 +180,25 @@ def test_gui_shows_methods_and_iteration_controls(tab: Tab):
 def test_drag_brings_a_new_solve_to_readout_and_plot(tab: Tab):
     """A drag of /target solves for the new pose; the readout and the plot in the page change."""
     s = tab.session
-    start = len(s.published)
     wxyz, pos = pose_parts(s._scene.presets["unreachable"])
-    tab.drag(wxyz, pos)
-    _until(lambda: len(s.published) > start and s.worker.wait_idle(0.1), 60, "the solve")
+    tab.drag_and_wait(wxyz, pos)
     np.testing.assert_allclose(s.gizmo.position, pos, atol=1e-6)
     assert not s.solved["fabrik"].result.converged
     table = tab.page.locator("table").filter(has_text="converged")
-    _until(lambda: "no" in table.inner_text(), 30, "converged: no in the readout")
-    rows = table.inner_text()
-    assert f"iterations\t{s.solved['fabrik'].result.iterations}" in rows.replace(" ", "")
+    want = {"converged": "no", "iterations": str(s.solved["fabrik"].result.iterations)}
+
+    def shown() -> dict[str, str]:  # the FABRIK column of the readout table, by row name
+        rows = [line.split("\t") for line in table.inner_text().splitlines()]
+        return {r[0].strip(): r[1].strip() for r in rows if len(r) > 1}
+
+    _until(lambda: all(shown().get(k) == v for k, v in want.items()), 30, "the readout")
     n = len(s.ui_result.plot.data[0])
     _until(lambda: (_uplot_lengths(tab) or [0])[0] == n, 30, "the plot data")
     # Back to a reachable target for the next tests (from the initial pose: a long trace).
     s.ui_solver.start.value = "initial pose (paper)"
     wxyz, pos = pose_parts(s._scene.presets["far"])
-    tab.drag(wxyz, pos)
-    _until(lambda: s.worker.wait_idle(0.1) and s.solved["fabrik"].result.converged, 60)
+    tab.drag_and_wait(wxyz, pos)
+    assert s.solved["fabrik"].result.converged
 
 
 def test_slider_changes_which_ghost_is_shown(tab: Tab):
@@ -224,10 +232,8 @@ def test_two_tabs_do_not_interfere(browser, served, tab: Tab):
         seen = len(other.session.published)
         pose_other = np.array(other.session.gizmo.position)
         s = tab.session
-        start = len(s.published)
         wxyz, pos = pose_parts(s._scene.presets["near"])
-        tab.drag(wxyz, pos)
-        _until(lambda: len(s.published) > start and s.worker.wait_idle(0.1), 60, "the solve")
+        tab.drag_and_wait(wxyz, pos)
         time.sleep(0.3)
         assert len(other.session.published) == seen
         np.testing.assert_allclose(other.session.gizmo.position, pose_other)
