@@ -127,6 +127,9 @@ def _kwargs(name: str, args: argparse.Namespace) -> dict:
         else:
             n = args.targets if args.targets is not None else DEFAULT_PEER_TARGETS
         return {"n": n, "seed": args.seed, "progress": progress}
+    if name == "rates":
+        n = args.targets if args.subcommand == "rates" and args.targets is not None else 300
+        return {"n": n, "progress": progress}
     return {"progress": progress}
 
 

@@ -245,11 +245,11 @@ def test_bench_all_runs_every_subcommand(tmp_path, monkeypatch):
     path = tmp_path / "all.json"
     assert cli.main(["bench", "all", "--targets", "30", "--json", str(path), "--no-plots"]) == 0
     data = json.loads(path.read_text())
-    assert [c[0] for c in calls] == ["table1", "figure4", "circle", "models", "peers"]
+    assert [c[0] for c in calls] == ["table1", "figure4", "circle", "models", "peers", "rates"]
     assert (
         dict(calls)["table1"]["n"] == 30 and dict(calls)["peers"]["n"] == cli.DEFAULT_PEER_TARGETS
     )
-    assert set(data) == {"table1", "figure4", "circle", "models", "peers", "seconds"}
+    assert set(data) == {"table1", "figure4", "circle", "models", "peers", "rates", "seconds"}
 
 
 # ------------------------------------------------------------------------------- plots
@@ -330,3 +330,18 @@ def test_module_runs_as_a_script():
         check=True,
     )
     assert "table1" in out.stdout
+
+
+def test_rates_rows_fields_and_ranges():
+    """'rates' gives every row for each robot with rates in [0, 1] and positive figures."""
+    from dqfabrik.bench.rates import RATE_ROWS, format_rates, run_rates
+
+    data, _ = run_rates(n=4, timed=2, names=("puma560",), progress=False)
+    rows = data["robots"]["puma560"]
+    assert len(rows) == len(RATE_ROWS)
+    for row in rows:
+        assert 0.0 <= row["success_rate"] <= 1.0
+        assert row["mean_iterations"] >= 0 and row["median_ms_per_solve"] > 0
+    assert {r["settings"] for r in rows} == {"default", "paper-only", "no refine"}
+    text = format_rates(data)
+    assert "puma560" in text and "default settings" in text

@@ -39,6 +39,7 @@ from .experiments import (
     run_peers,
     run_table1,
 )
+from .rates import format_rates, run_rates
 from .targets import ArmTargets, ScaraDatabase, arm_targets, scara_database
 
 __all__ = [
@@ -54,6 +55,7 @@ __all__ = [
     "run_figure4",
     "run_models",
     "run_peers",
+    "run_rates",
     "run_table1",
     "scara_database",
 ]
@@ -107,6 +109,14 @@ BENCHMARKS: dict[str, Benchmark] = {
             "ikpy (position only, full pose) beside FABRIK and CCD on the 6- and 7-DOF arms",
             run_peers,
             format_peers,
+            None,
+        ),
+        Benchmark(
+            "rates",
+            "success, iterations and solve time per shipped robot, method and settings (the "
+            "README's Measured tables; 300 FK targets per robot)",
+            run_rates,
+            format_rates,
             None,
         ),
     )
