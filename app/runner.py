@@ -485,8 +485,10 @@ class TraceView:
             )
         elif stage == "refine":
             body = (
-                "Refine (damped least squares, beyond the paper): the method stalled, so one "
-                "Levenberg-Marquardt step moves every joint at once;" + turn + f" {err}."
+                "Refine (damped least squares, beyond the paper): the method came close or "
+                "slowed down, so one Levenberg-Marquardt step moves every joint at once;"
+                + turn
+                + f" {err}."
             )
         elif stage == "restart":
             body = (
