@@ -352,51 +352,23 @@ def _finish_trace(
 
 
 def _solve(
-    chain,
-    targets,
-    batch,
-    q0,
-    method,
-    orientation,
-    limits,
-    tol,
-    orientation_tol,
-    max_iter,
-    trace,
-    seed,
-    refine,
-    fold_orientation,
+    chain: Chain,
+    targets: np.ndarray,
+    *,
+    batch: bool,
+    q0: np.ndarray | None,
+    trace: bool,
+    seed: int,
+    method: str,
+    orientation: bool,
+    limits: bool,
+    tol: float,
+    orientation_tol: float,
+    max_iter: int | None,
+    refine: bool,
+    fold_orientation: bool,
 ) -> tuple[BatchResult, Trace | None]:
     """Check every argument, then run: the one path behind solve and solve_batch."""
-    tgt, has_ori = _parse_targets(targets, batch=batch)
-    ctx, budget = _context(
-        chain,
-        method,
-        orientation,
-        has_ori,
-        limits,
-        tol,
-        orientation_tol,
-        fold_orientation,
-        refine,
-        max_iter,
-    )
-    q_start = _parse_q0(chain, q0, len(tgt), limits)
-    return _run(ctx, method, tgt, q_start, budget, seed, trace, has_ori)
-
-
-def _context(
-    chain,
-    method,
-    orientation,
-    has_orientation,
-    limits,
-    tol,
-    orientation_tol,
-    fold_orientation,
-    refine,
-    max_iter,
-) -> tuple[Context, int]:
     if not isinstance(chain, Chain):
         raise DQFabrikError(f"chain must be a dqfabrik.Chain, got {type(chain).__name__}")
     if method not in METHODS:
@@ -404,20 +376,21 @@ def _context(
     for name, value in (("tol", tol), ("orientation_tol", orientation_tol)):
         if not (np.isfinite(value) and value > 0):
             raise DQFabrikError(f"{name} must be a positive number, got {value!r}")
-    if max_iter is None:
-        max_iter = DEFAULT_MAX_ITER[method]
-    if int(max_iter) < 0:
+    budget = DEFAULT_MAX_ITER[method] if max_iter is None else int(max_iter)
+    if budget < 0:
         raise DQFabrikError(f"max_iter must be >= 0, got {max_iter!r}")
+    tgt, has_ori = _parse_targets(targets, batch=batch)
     ctx = Context.make(
         chain,
-        orientation=bool(orientation and has_orientation),
+        orientation=bool(orientation and has_ori),
         limits=bool(limits),
         fold_orientation=bool(fold_orientation),
         refine=bool(refine),
         tol=float(tol),
         orientation_tol=float(orientation_tol),
     )
-    return ctx, int(max_iter)
+    q_start = _parse_q0(chain, q0, len(tgt), limits)
+    return _run(ctx, method, tgt, q_start, budget, seed, trace, has_ori)
 
 
 def solve(
@@ -462,21 +435,10 @@ def solve(
     if q0 is not None and np.ndim(q0) != 1:
         raise DQFabrikError(f"q0 must have shape ({chain.dof},), got shape {np.shape(q0)}")
     res, tr = _solve(
-        chain,
-        target,
-        False,
-        q0,
-        method,
-        orientation,
-        limits,
-        tol,
-        orientation_tol,
-        max_iter,
-        trace,
-        seed,
-        refine,
-        fold_orientation,
-    )
+        chain, target, batch=False, q0=q0, trace=trace, seed=seed, method=method,
+        orientation=orientation, limits=limits, tol=tol, orientation_tol=orientation_tol,
+        max_iter=max_iter, refine=refine, fold_orientation=fold_orientation,
+    )  # fmt: skip
     return replace(res[0], trace=tr)
 
 
@@ -501,19 +463,8 @@ def solve_batch(
     ``(N, dof)``. Returns a :class:`~dqfabrik.result.BatchResult` (no trace).
     """
     res, _ = _solve(
-        chain,
-        targets,
-        True,
-        q0,
-        method,
-        orientation,
-        limits,
-        tol,
-        orientation_tol,
-        max_iter,
-        False,
-        seed,
-        refine,
-        fold_orientation,
-    )
+        chain, targets, batch=True, q0=q0, trace=False, seed=seed, method=method,
+        orientation=orientation, limits=limits, tol=tol, orientation_tol=orientation_tol,
+        max_iter=max_iter, refine=refine, fold_orientation=fold_orientation,
+    )  # fmt: skip
     return res
