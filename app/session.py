@@ -607,7 +607,7 @@ class Session:
             else "the initial pose"
         )
         views = {
-            m: TraceView.build(chain, s.result.trace, m, req.settings, label)
+            m: TraceView.build(chain, _upto_answer(s.result.trace), m, req.settings, label)
             for m, s in solved.items()
         }
         with self.lock:
@@ -641,3 +641,14 @@ class Session:
             del self._published[:-500]
             self._published_cond.notify_all()
         return views
+
+
+def _upto_answer(trace):
+    """The trace's rows up to its answer (interim: the lesson controller shows every attempt)."""
+    import dataclasses
+
+    n = trace.answer + 1
+    cut = {
+        f.name: getattr(trace, f.name)[:n] for f in dataclasses.fields(trace) if f.name != "answer"
+    }
+    return dataclasses.replace(trace, **cut)

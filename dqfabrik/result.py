@@ -32,6 +32,8 @@ class Trace:
             orientation is not controlled.
         q: ``(S, dof)`` joint angles (rad), NaN rows where the step is not a configuration (a
             forward stage, whose base has moved).
+        answer: the row that holds the answer (the best configuration over all attempts); the
+            last row when the solve converged.
     """
 
     frames: np.ndarray
@@ -42,6 +44,7 @@ class Trace:
     position_error: np.ndarray
     orientation_error: np.ndarray
     q: np.ndarray
+    answer: int
 
     def __len__(self) -> int:
         return int(self.iteration.shape[0])
@@ -61,8 +64,8 @@ class IKResult:
             when orientation is not controlled; 0 for position-only targets.
         attempts: how many starts were tried (1 = only ``q0``).
         limited: ``(dof,)`` bool, joints that ended on a limit.
-        trace: the steps of the attempt that gave the answer (the last attempt when the solve
-            converged), from its start row to the answer, or ``None``.
+        trace: every step of every attempt, from the start to the last iteration (its
+            ``answer`` row holds the answer), or ``None``.
     """
 
     q: np.ndarray

@@ -135,7 +135,7 @@ class _TraceRows:
     attempt: list = field(default_factory=list)
     z: list = field(default_factory=list)
     base: list = field(default_factory=list)
-    keep: list = field(default_factory=lambda: [0])  # rows of the answer's attempt, to the answer
+    answer: int = 0  # the row that holds the answer (the best configuration over all attempts)
 
     def add(
         self,
@@ -157,9 +157,8 @@ class _TraceRows:
         self.z.append(None if zz is None else zz[0].copy())
 
     def mark_answer(self) -> None:
-        """The answer is the current row: keep its attempt's rows up to here."""
-        start = max(i for i, st in enumerate(self.stage) if st in ("start", "restart"))
-        self.keep = list(range(start, len(self.stage)))
+        """The answer is the current (last) row."""
+        self.answer = len(self.stage) - 1
 
 
 @dataclass
@@ -330,8 +329,8 @@ def _bookkeep(st: _State, active: np.ndarray, sc: np.ndarray, refine: bool) -> n
 def _finish_trace(
     ctx: Context, rows: _TraceRows, target: np.ndarray, near: np.ndarray, has_orientation: bool
 ) -> Trace:
-    """Stack the kept rows; joint angles for all configuration rows in one call."""
-    keep = rows.keep
+    """Stack every row of every attempt; joint angles for all configuration rows in one call."""
+    keep = range(len(rows.stage))
     qs = np.full((len(keep), ctx.dof), np.nan)
     config = [out for out, i in enumerate(keep) if rows.z[keep[out]] is not None]
     if config:
@@ -348,6 +347,7 @@ def _finish_trace(
         position_error=pos,
         orientation_error=half_sine_to_angle(half_sin) * has_orientation,
         q=qs,
+        answer=rows.answer,
     )
 
 

@@ -168,6 +168,7 @@ def test_moved_joint_is_the_one_that_turned_most(puma):
         position_error=np.array([0.3, 0.2, 0.1]),
         orientation_error=np.array([0.3, 0.2, 0.1]),
         q=qs,
+        answer=2,
     )
     v = TraceView.build(puma, tr, "ccd")
     assert v.moved.tolist() == [-1, 3, 1]
@@ -252,6 +253,7 @@ def test_refine_and_restart_text(puma):
         position_error=np.full(3, 0.1),
         orientation_error=np.full(3, 0.1),
         q=qs,
+        answer=2,
     )
     v = TraceView.build(puma, tr, "fabrik")
     assert "Restart (attempt 2)" in v.describe(1)

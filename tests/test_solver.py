@@ -113,7 +113,7 @@ def test_target_already_reached_takes_zero_iterations():
 @pytest.mark.parametrize("kw", [{}, {"refine": False, "fold_orientation": False}])
 def test_trace_is_well_formed(method, kw):
     """Traces are stacked arrays of one length; FABRIK has forward (NaN q) and backward rows;
-    configuration rows match FK of their q; the last row's errors are the result's."""
+    configuration rows match FK of their q; the answer row's errors are the result's."""
     chain, T = fk_targets("kuka_kr_y5", 1, seed=6)
     res = dqfabrik.solve(chain, T[0], method=method, trace=True, **kw)
     tr = res.trace
@@ -124,8 +124,10 @@ def test_trace_is_well_formed(method, kw):
         assert arr.shape == (S,)
     assert tr.q.shape == (S, chain.dof)
     assert np.all(np.diff(tr.iteration) >= 0)
-    assert tr.position_error[-1] == pytest.approx(res.position_error, abs=1e-12)
-    assert tr.orientation_error[-1] == pytest.approx(res.orientation_error, abs=1e-9)
+    assert tr.position_error[tr.answer] == pytest.approx(res.position_error, abs=1e-12)
+    assert tr.orientation_error[tr.answer] == pytest.approx(res.orientation_error, abs=1e-9)
+    if res.converged:
+        assert tr.answer == S - 1
     np.testing.assert_allclose(np.linalg.norm(tr.frames[..., :4], axis=-1), 1.0, atol=1e-9)
     configs = ~np.isnan(tr.q).any(axis=1)
     np.testing.assert_allclose(
@@ -350,3 +352,18 @@ def test_random_arms_are_solved(tmp_path, seed):
     assert np.all(res.q >= chain.lower - 1e-9) and np.all(res.q <= chain.upper + 1e-9)
     pos, ori = ref.errors(res.q, T)
     assert np.mean((pos < MM) & (ori < DEG)) >= 0.95
+
+
+def test_trace_holds_every_attempt():
+    """A solve that restarts keeps every attempt's rows: the trace's last iteration is the
+    result's count, each attempt begins with a start or restart row, and the answer row is
+    the result."""
+    chain, T = fk_targets("puma560", 4, seed=3)
+    res = dqfabrik.solve(chain, T[3, :3, 3], trace=True)
+    tr = res.trace
+    assert res.attempts >= 2
+    assert tr.iteration[-1] == res.iterations
+    assert sorted(set(tr.attempt.tolist())) == list(range(res.attempts))
+    firsts = [int(np.flatnonzero(tr.attempt == a)[0]) for a in range(res.attempts)]
+    assert [tr.stage[i] for i in firsts] == ["start"] + ["restart"] * (res.attempts - 1)
+    np.testing.assert_allclose(tr.q[tr.answer], res.q, atol=1e-9)
