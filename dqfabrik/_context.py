@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -11,9 +11,36 @@ from . import dq
 from ._kernels import Limits, frame_points, z_quats
 from .chain import Chain
 
-Recorder = Callable[..., None]
-"""``record(stage, frames (1, dof + 1, 8), z (1, dof) or None, base (1, 8) = None)``: appends
-a trace row; ``base`` is the base frame's pose when a stage has moved it."""
+
+class Recorder(Protocol):
+    """Where a single solve's stages write their trace rows.
+
+    ``record(stage, frames (1, dof + 1, 8), z (1, dof) or None, base (1, 8) = None)`` appends a
+    stage row (``base``: the base frame's pose when a stage has moved it). With ``joints``
+    true (``trace="joint"``) stage rows are dropped and the stages call :meth:`joint` after
+    every single joint's turn instead.
+    """
+
+    joints: bool
+
+    def __call__(
+        self, stage: str, frames: np.ndarray, z: np.ndarray | None, base: np.ndarray | None = None
+    ) -> None: ...
+
+    def joint(
+        self,
+        stage: str,
+        frames: np.ndarray,
+        z: np.ndarray | None,
+        base: np.ndarray | None = None,
+        *,
+        joint: int,
+        turn: np.ndarray | None = None,
+        aim: np.ndarray | None = None,
+    ) -> None:
+        """A joint-level row: ``joint`` turned by the half-angle pair ``turn (1,)`` (new times
+        conj(old) of its pair) aiming ``aim (1, 2, 3)`` (:func:`~dqfabrik._trace.aim_pair`);
+        ``joint=-1`` for a step that is no single joint's turn."""
 
 
 def axis_groups(

@@ -16,6 +16,7 @@ import numpy as np
 from . import dq
 from ._context import Context, Recorder
 from ._kernels import aim, frame_points, turn_matrix, turn_points
+from ._trace import aim_pair
 
 __all__ = ["ccd_iteration"]
 
@@ -26,7 +27,11 @@ def ccd_iteration(
     target: np.ndarray,
     record: Recorder | None = None,
 ) -> np.ndarray:
-    """One CCD sweep for every row; updates ``z (N, dof)`` in place, returns the frames."""
+    """One CCD sweep for every row; updates ``z (N, dof)`` in place, returns the frames.
+
+    ``record`` (single solves only) gets the sweep's row, or with ``record.joints`` a row per
+    joint's turn.
+    """
     n = ctx.dof
     frames = ctx.frames(z)
     origins = dq.translation(frames[:, :n])
@@ -36,12 +41,17 @@ def ccd_iteration(
     else:
         have = dq.translation(frames[:, n])[:, None, :]
         want = dq.translation(target)[:, None, :]
+    by_joint = record is not None and record.joints
     for j in reversed(range(n)):
         rho = aim(origins[:, j], axes[:, j], have, want)
         new = ctx.limits.clamp(z[:, j] * rho, j)
         turn = new * np.conj(z[:, j])
+        if by_joint:
+            pair = aim_pair(origins[:, j], axes[:, j], have, want)  # the tip first
         z[:, j] = new
         have = turn_points(origins[:, j], turn_matrix(axes[:, j], turn), have)
+        if by_joint:
+            record.joint("sweep", ctx.frames(z), z, joint=j, turn=turn, aim=pair)
     frames = ctx.frames(z)
     if record is not None:
         record("sweep", frames, z)

@@ -34,6 +34,26 @@ class Trace:
             forward stage, whose base has moved).
         answer: the row that holds the answer (the best configuration over all attempts); the
             last row when the solve converged.
+        joint: ``(S,)`` int, with ``trace="joint"`` the joint whose turn the row is (0-based,
+            ``chain.joint_names[joint]``); -1 for rows that are no single joint's turn (start,
+            restart, refine, the row that opens each FABRIK forward stage (eq. 21: the chain
+            moved so its tip is on the target) and each backward stage (eq. 28: the base back
+            in its place, with the forward stage's joint angles), and every row of a
+            ``trace=True`` trace).
+        turn: ``(S,)`` how far that joint's angle changed in the row (rad, in [-pi, pi],
+            after its limit clamp), NaN where ``joint`` is -1. In a forward stage the joint
+            turns the part of the chain above it (toward the base); elsewhere the part below.
+        aim: ``(S, 2, 3)`` in the base frame: the point the joint turned (where it was before
+            the turn) and where it aimed it. CCD: the tip (or, when the tip lies on the joint's
+            axis, a point of the tip's frame) and the target's. FABRIK forward: the joint's
+            upper neighbour's origin and where it was before the stage; backward: the lower
+            neighbour's origin and where the forward stage put it; when the neighbour lies on
+            the joint's axis, the next point along that is off it. Orientation (Algorithm 2):
+            the point at the end of one of the tip's frame axes (the one farthest from the
+            joint's axis first) and where the target frame's axis would put it. The turn is the
+            least-squares aim over all the points the joint carries, so it aims this point
+            exactly only when it is the one point (CCD without orientation). NaN where
+            ``joint`` is -1.
     """
 
     frames: np.ndarray
@@ -45,6 +65,19 @@ class Trace:
     orientation_error: np.ndarray
     q: np.ndarray
     answer: int
+    joint: np.ndarray | None = None
+    turn: np.ndarray | None = None
+    aim: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        # A trace built without the joint-level fields (a stage trace) gets them empty.
+        n = len(self)
+        if self.joint is None:
+            object.__setattr__(self, "joint", np.full(n, -1, dtype=np.int64))
+        if self.turn is None:
+            object.__setattr__(self, "turn", np.full(n, np.nan))
+        if self.aim is None:
+            object.__setattr__(self, "aim", np.full((n, 2, 3), np.nan))
 
     def __len__(self) -> int:
         return int(self.iteration.shape[0])

@@ -28,7 +28,6 @@ Stopping and restarting (gaps the paper leaves open):
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from functools import partial
 
 import numpy as np
 
@@ -53,6 +52,8 @@ REFINE_NEAR = 20.0  # refine takes over within this many tolerances of the targe
 REFINE_DAMPING = 0.05  # initial Levenberg-Marquardt damping (m)
 MAX_ATTEMPTS = 25
 _IDENTITY = dq.identity()
+_NO_AIM = np.full((2, 3), np.nan)
+TRACE_MODES = (False, True, "stage", "joint")
 
 
 # ------------------------------------------------------------------------------- input
@@ -129,12 +130,16 @@ def _parse_q0(chain: Chain, q0: np.ndarray | None, n: int, limits: bool) -> np.n
 class _TraceRows:
     """Trace rows of a single solve, collected as lists and stacked at the end."""
 
+    joints: bool = False  # trace="joint": one row per joint turn instead of per stage
     frames: list = field(default_factory=list)
     iteration: list = field(default_factory=list)
     stage: list = field(default_factory=list)
     attempt: list = field(default_factory=list)
     z: list = field(default_factory=list)
     base: list = field(default_factory=list)
+    joint: list = field(default_factory=list)
+    turn: list = field(default_factory=list)  # half-angle pairs of the joint's turn, or NaN
+    aim: list = field(default_factory=list)
     answer: int = 0  # the row that holds the answer (the best configuration over all attempts)
 
     def add(
@@ -146,19 +151,64 @@ class _TraceRows:
         *,
         it: int,
         att: int,
+        joint: int = -1,
+        turn: np.ndarray | None = None,
+        aim: np.ndarray | None = None,
     ) -> None:
         """Append a row: frames ``(1, dof + 1, 8)``, pairs ``(1, dof)`` or None, the base pose
-        ``(1, 8)`` if it has moved (errors come for all kept rows at once, at the end)."""
+        ``(1, 8)`` if it has moved, and for a joint's turn its index, pair ``(1,)`` and aimed
+        points ``(1, 2, 3)`` (errors come for all kept rows at once, at the end)."""
         self.frames.append(fr[0].copy())
         self.base.append(_IDENTITY if base is None else base[0].copy())
         self.iteration.append(it)
         self.stage.append(stage)
         self.attempt.append(att)
         self.z.append(None if zz is None else zz[0].copy())
+        self.joint.append(int(joint))
+        self.turn.append(np.nan if turn is None else complex(turn[0]))
+        self.aim.append(_NO_AIM if aim is None else aim[0].copy())
+
+    def recorder(self, it: int, att: int) -> _RowRecorder:
+        """The :class:`~dqfabrik._context.Recorder` the stages of one iteration write to."""
+        return _RowRecorder(self, it, att)
 
     def mark_answer(self) -> None:
         """The answer is the current (last) row."""
         self.answer = len(self.stage) - 1
+
+
+@dataclass(frozen=True)
+class _RowRecorder:
+    """Stage rows (``trace=True``) or joint rows (``trace="joint"``) of one iteration."""
+
+    rows: _TraceRows
+    it: int
+    att: int
+
+    @property
+    def joints(self) -> bool:
+        return self.rows.joints
+
+    def __call__(
+        self, stage: str, fr: np.ndarray, zz: np.ndarray | None, base: np.ndarray | None = None
+    ) -> None:
+        if not self.rows.joints:
+            self.rows.add(stage, fr, zz, base, it=self.it, att=self.att)
+
+    def joint(
+        self,
+        stage: str,
+        fr: np.ndarray,
+        zz: np.ndarray | None,
+        base: np.ndarray | None = None,
+        *,
+        joint: int,
+        turn: np.ndarray | None = None,
+        aim: np.ndarray | None = None,
+    ) -> None:
+        self.rows.add(
+            stage, fr, zz, base, it=self.it, att=self.att, joint=joint, turn=turn, aim=aim
+        )
 
 
 @dataclass
@@ -186,7 +236,7 @@ def _run(
     q0: np.ndarray,
     max_iter: int,
     seed: int,
-    trace: bool,
+    trace: bool | str,
     has_orientation: bool,
 ) -> tuple[BatchResult, Trace | None]:
     """Solve every target; ``has_orientation`` False (position targets) reports orientation
@@ -228,7 +278,7 @@ def _run(
     shoulder = dq.translation(chain.offsets[0])
     far = np.linalg.norm(dq.translation(targets) - shoulder, axis=-1) > chain.reach + ctx.tol
     max_attempts = np.where(far, 1, MAX_ATTEMPTS)
-    rows = _TraceRows() if trace else None
+    rows = _TraceRows(joints=trace == "joint") if trace else None
     if trace:
         rows.add("start", frames, z, it=0, att=0)
 
@@ -242,7 +292,7 @@ def _run(
         polish = active[st.refining[active]]
         if main.size:
             zm = st.z[main]
-            rec = partial(rows.add, it=it_now, att=att_now) if trace else None
+            rec = rows.recorder(it_now, att_now) if trace else None
             new_frames[~st.refining[active]] = iterate(ctx, zm, targets[main], rec)
             st.z[main] = zm
         if polish.size:
@@ -348,7 +398,17 @@ def _finish_trace(
         orientation_error=half_sine_to_angle(half_sin) * has_orientation,
         q=qs,
         answer=rows.answer,
+        joint=np.array([rows.joint[i] for i in keep], dtype=np.int64),
+        turn=_turn_angles(np.array([rows.turn[i] for i in keep], dtype=complex)),
+        aim=np.array([rows.aim[i] for i in keep]).reshape(len(keep), 2, 3),
     )
+
+
+def _turn_angles(pairs: np.ndarray) -> np.ndarray:
+    """Joint turns (rad, in [-pi, pi]) from their half-angle pairs; NaN stays NaN."""
+    pairs = np.where(pairs.real < 0, -pairs, pairs)
+    with np.errstate(invalid="ignore"):
+        return 2.0 * np.arctan2(pairs.imag, pairs.real)
 
 
 def _solve(
@@ -357,7 +417,7 @@ def _solve(
     *,
     batch: bool,
     q0: np.ndarray | None,
-    trace: bool,
+    trace: bool | str,
     seed: int,
     method: str,
     orientation: bool,
@@ -373,6 +433,9 @@ def _solve(
         raise DQFabrikError(f"chain must be a dqfabrik.Chain, got {type(chain).__name__}")
     if method not in METHODS:
         raise DQFabrikError(f"method must be one of {METHODS}, got {method!r}")
+    if isinstance(trace, str) and trace not in TRACE_MODES:
+        raise DQFabrikError(f"trace must be True, False, 'stage' or 'joint', got {trace!r}")
+    trace = "joint" if isinstance(trace, str) and trace == "joint" else bool(trace)
     for name, value in (("tol", tol), ("orientation_tol", orientation_tol)):
         if not (np.isfinite(value) and value > 0):
             raise DQFabrikError(f"{name} must be a positive number, got {value!r}")
@@ -404,7 +467,7 @@ def solve(
     tol: float = 1e-3,
     orientation_tol: float = 1e-3,
     max_iter: int | None = None,
-    trace: bool = False,
+    trace: bool | str = False,
     seed: int = 0,
     refine: bool = True,
     fold_orientation: bool = True,
@@ -421,7 +484,10 @@ def solve(
         limits: keep every joint inside its limits.
         tol: position tolerance (m). orientation_tol: orientation tolerance (rad).
         max_iter: iteration budget over all attempts; ``None``: 300.
-        trace: also return every step (see :class:`~dqfabrik.result.Trace`).
+        trace: also return every step (see :class:`~dqfabrik.result.Trace`): ``True`` (or
+            ``"stage"``) one row per stage, ``"joint"`` one row per single joint's turn inside
+            the stages (a CCD sweep's joints, FABRIK's forward, backward and orientation
+            joints); both end in the same answer.
         seed: seeds the restarts.
         refine: beyond the paper: polish with damped least squares when the method slows down
             or stalls (trace stage ``"refine"``).
