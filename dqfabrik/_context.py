@@ -94,6 +94,8 @@ class Context:
     orientation_tol: float
     wrist: tuple[int, ...]  # the joints Algorithm 2 turns
     passes: tuple[tuple[int, ...], ...]  # joints of each forward/backward pass, in order
+    ccd_order: str = "tip-first"  # CCD sweep order (numpy only; see dqfabrik.ccd)
+    ccd_aim: str = "least-squares"  # CCD aim (numpy only; see dqfabrik.ccd)
 
     @classmethod
     def make(
@@ -106,6 +108,8 @@ class Context:
         refine: bool,
         tol: float,
         orientation_tol: float,
+        ccd_order: str = "tip-first",
+        ccd_aim: str = "least-squares",
     ) -> Context:
         # Frame points sit a quarter of the reach from their origin (at least 5 cm): one radian
         # of orientation error then weighs like a quarter of the reach of position error.
@@ -129,6 +133,8 @@ class Context:
             orientation_tol=orientation_tol,
             wrist=wrist,
             passes=passes,
+            ccd_order=ccd_order,
+            ccd_aim=ccd_aim,
         )
 
     @property

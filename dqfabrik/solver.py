@@ -34,7 +34,7 @@ import numpy as np
 from . import dq
 from ._context import Context
 from ._kernels import half_sine_to_angle, pose_errors, z_from_angles
-from .ccd import ccd_iteration
+from .ccd import CCD_AIMS, CCD_ORDERS, ccd_iteration
 from .chain import Chain
 from .errors import DQFabrikError
 from .fabrik import fabrik_iteration
@@ -427,12 +427,18 @@ def _solve(
     max_iter: int | None,
     refine: bool,
     fold_orientation: bool,
+    ccd_order: str = "tip-first",
+    ccd_aim: str = "least-squares",
 ) -> tuple[BatchResult, Trace | None]:
     """Check every argument, then run: the one path behind solve and solve_batch."""
     if not isinstance(chain, Chain):
         raise DQFabrikError(f"chain must be a dqfabrik.Chain, got {type(chain).__name__}")
     if method not in METHODS:
         raise DQFabrikError(f"method must be one of {METHODS}, got {method!r}")
+    if ccd_order not in CCD_ORDERS:
+        raise DQFabrikError(f"ccd_order must be one of {CCD_ORDERS}, got {ccd_order!r}")
+    if ccd_aim not in CCD_AIMS:
+        raise DQFabrikError(f"ccd_aim must be one of {CCD_AIMS}, got {ccd_aim!r}")
     if isinstance(trace, str) and trace not in TRACE_MODES:
         raise DQFabrikError(f"trace must be True, False, 'stage' or 'joint', got {trace!r}")
     trace = "joint" if isinstance(trace, str) and trace == "joint" else bool(trace)
@@ -451,6 +457,8 @@ def _solve(
         refine=bool(refine),
         tol=float(tol),
         orientation_tol=float(orientation_tol),
+        ccd_order=ccd_order,
+        ccd_aim=ccd_aim,
     )
     q_start = _parse_q0(chain, q0, len(tgt), limits)
     return _run(ctx, method, tgt, q_start, budget, seed, trace, has_ori)
@@ -471,6 +479,8 @@ def solve(
     seed: int = 0,
     refine: bool = True,
     fold_orientation: bool = True,
+    ccd_order: str = "tip-first",
+    ccd_aim: str = "least-squares",
 ) -> IKResult:
     """Joint angles that put ``chain``'s tip on ``target``.
 
@@ -494,6 +504,11 @@ def solve(
         fold_orientation: beyond the paper (FABRIK): carry the target frame through both
             stages (``"forward-pose"``, ``"backward-pose"``), every joint taking part, before
             Algorithm 2; ``False``: the paper's position passes and Algorithm 2.
+        ccd_order: CCD only: ``"tip-first"`` sweeps from the last joint to the first,
+            ``"base-first"`` from the first to the last (see :mod:`dqfabrik.ccd`).
+        ccd_aim: CCD only: ``"least-squares"`` aims the tip's position (and frame points
+            with orientation) at once; ``"classic"`` aims the joint-to-tip line only (the
+            wrist aims the tip frame's axes). The same without orientation control.
 
     Returns:
         An :class:`~dqfabrik.result.IKResult`.
@@ -504,6 +519,7 @@ def solve(
         chain, target, batch=False, q0=q0, trace=trace, seed=seed, method=method,
         orientation=orientation, limits=limits, tol=tol, orientation_tol=orientation_tol,
         max_iter=max_iter, refine=refine, fold_orientation=fold_orientation,
+        ccd_order=ccd_order, ccd_aim=ccd_aim,
     )  # fmt: skip
     return replace(res[0], trace=tr)
 
@@ -522,6 +538,8 @@ def solve_batch(
     seed: int = 0,
     refine: bool = True,
     fold_orientation: bool = True,
+    ccd_order: str = "tip-first",
+    ccd_aim: str = "least-squares",
 ) -> BatchResult:
     """:func:`solve` for ``N`` targets at once, vectorised over targets.
 
@@ -532,5 +550,6 @@ def solve_batch(
         chain, targets, batch=True, q0=q0, trace=False, seed=seed, method=method,
         orientation=orientation, limits=limits, tol=tol, orientation_tol=orientation_tol,
         max_iter=max_iter, refine=refine, fold_orientation=fold_orientation,
+        ccd_order=ccd_order, ccd_aim=ccd_aim,
     )  # fmt: skip
     return res
