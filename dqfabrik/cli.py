@@ -130,6 +130,10 @@ def _kwargs(name: str, args: argparse.Namespace) -> dict:
     if name == "rates":
         n = args.targets if args.subcommand == "rates" and args.targets is not None else 300
         return {"n": n, "progress": progress}
+    if name in ("ccd-variants", "motion", "experiment"):
+        # --targets for the subcommand run alone (None: its own default); --arm-targets too
+        n = args.targets if args.subcommand == name else None
+        return {"n": n, "seed": args.seed, "arm_targets_n": args.arm_targets, "progress": progress}
     return {"progress": progress}
 
 

@@ -8,6 +8,8 @@
 * ``models``: kuka_kr_z5, kuka_kr_y5 and puma560 reaching a target turned 90 deg about z
   (Figure 7).
 * ``peers``: ikpy beside FABRIK and CCD on the shipped 6- and 7-DOF arms.
+* ``ccd-variants``: the CCD variants a reader would try to reproduce Table 1's 11.66 (sweep
+  order, classic aim, counting joint updates), beside the paper's figure.
 
 Every success is checked with yourdfpy forward kinematics. matplotlib (plots) and ikpy
 (peers) are optional and imported only when used. Each benchmark is a function returning
@@ -41,16 +43,20 @@ from .experiments import (
 )
 from .rates import format_rates, run_rates
 from .targets import ArmTargets, ScaraDatabase, arm_targets, scara_database
+from .variants import CCD_VARIANTS, format_ccd_variants, joint_updates, run_ccd_variants
 
 __all__ = [
     "BENCHMARKS",
     "CCD_FORMULATION",
+    "CCD_VARIANTS",
     "PAPER_TABLE1",
     "ArmTargets",
     "Benchmark",
     "ScaraDatabase",
     "arm_targets",
+    "joint_updates",
     "model_target",
+    "run_ccd_variants",
     "run_circle",
     "run_figure4",
     "run_models",
@@ -117,6 +123,14 @@ BENCHMARKS: dict[str, Benchmark] = {
             "README's Measured tables; 300 FK targets per robot)",
             run_rates,
             format_rates,
+            None,
+        ),
+        Benchmark(
+            "ccd-variants",
+            "the CCD variants a reader would try to reproduce Table 1's CCD 11.66 (base-first "
+            "sweep, classic aim, each joint update counted) beside the paper, SCARA and arms",
+            run_ccd_variants,
+            format_ccd_variants,
             None,
         ),
     )

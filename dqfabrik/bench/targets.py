@@ -190,8 +190,13 @@ def scara_database(
     edges = np.linspace(geo.r_min, geo.r_max, rings + 1)
     per_ring = np.full(rings, n // rings)
     per_ring[: n % rings] += 1
+    if n < rings:  # fewer targets than rings: one each in rings spread from the inner to the outer
+        per_ring[:] = 0
+        per_ring[np.linspace(0, rings - 1, n).round().astype(int)] = 1
     xy_all, ring_all = [], []
     for k in range(rings):
+        if per_ring[k] == 0:
+            continue
         kept: list[np.ndarray] = []
         count = 0
         while count < per_ring[k]:
