@@ -8,6 +8,9 @@
 * ``models``: kuka_kr_z5, kuka_kr_y5 and puma560 reaching a target turned 90 deg about z
   (Figure 7).
 * ``peers``: ikpy beside FABRIK and CCD on the shipped 6- and 7-DOF arms.
+* ``motion``: the paper's smoother-motion claim measured: joint travel per iteration, the
+  largest single-iteration joint change, the tip's path against the straight line, on the
+  Table 1 targets and the 6- and 7-DOF arms (:mod:`dqfabrik.motion`).
 * ``ccd-variants``: the CCD variants a reader would try to reproduce Table 1's 11.66 (sweep
   order, classic aim, counting joint updates), beside the paper's figure.
 
@@ -41,6 +44,7 @@ from .experiments import (
     run_peers,
     run_table1,
 )
+from .motion import format_motion, run_motion
 from .rates import format_rates, run_rates
 from .targets import ArmTargets, ScaraDatabase, arm_targets, scara_database
 from .variants import CCD_VARIANTS, format_ccd_variants, joint_updates, run_ccd_variants
@@ -60,6 +64,7 @@ __all__ = [
     "run_circle",
     "run_figure4",
     "run_models",
+    "run_motion",
     "run_peers",
     "run_rates",
     "run_table1",
@@ -124,6 +129,14 @@ BENCHMARKS: dict[str, Benchmark] = {
             run_rates,
             format_rates,
             None,
+        ),
+        Benchmark(
+            "motion",
+            "the smoother-motion claim: joint travel per iteration, largest joint step, tip path "
+            "over the straight line, FABRIK vs CCD on Table 1's targets and 4 arms",
+            run_motion,
+            format_motion,
+            "plot_motion",
         ),
         Benchmark(
             "ccd-variants",

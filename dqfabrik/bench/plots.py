@@ -8,7 +8,14 @@ import numpy as np
 
 from .. import dq
 
-__all__ = ["matplotlib_missing", "plot_circle", "plot_figure4", "plot_models", "plot_table1"]
+__all__ = [
+    "matplotlib_missing",
+    "plot_circle",
+    "plot_figure4",
+    "plot_models",
+    "plot_motion",
+    "plot_table1",
+]
 
 COLORS = {"fabrik": "tab:blue", "ccd": "tab:orange"}
 LABELS = {"fabrik": "DQ FABRIK", "ccd": "DQ CCD"}
@@ -262,3 +269,59 @@ def plot_models(data: dict, raw: dict, outdir: Path) -> list[Path]:
     )
     _footer(fig, data["machine"])
     return [_save(fig, outdir / "figure7_models.png")]
+
+
+def plot_motion(data: dict, raw: dict, outdir: Path) -> list[Path]:
+    """The motion claim: mean joint travel per iteration (the paper's "excessive movement at
+    the beginning") and the spread of the tip's path over the straight line, per row."""
+    plt = _plt()
+    keys = list(data["rows"])
+    fig, axes = plt.subplots(1, 2, figsize=(14, 0.9 + 0.32 * len(keys) + 3), layout="constrained")
+    ax = axes[0]
+    shown = [k for k in keys if k.endswith("paper-only") and "/pose/" not in k] + [
+        k for k in keys if "/pose/" in k and k.endswith("paper-only")
+    ]
+    shown = shown[:6]
+    cmap = plt.get_cmap("tab10")
+    for c, key in enumerate(shown):
+        for method, style in (("fabrik", "-o"), ("ccd", ":s")):
+            prof = data["rows"][key][method].get("profile_mean_travel_rad") or []
+            its = [i + 1 for i, v in enumerate(prof) if v is not None]
+            vals = [v for v in prof if v is not None]
+            label = f"{key.replace('/paper-only', '')} {LABELS[method]}"
+            ax.semilogy(its, vals, style, color=cmap(c), ms=3, lw=1.3, label=label)
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("mean joint travel in the iteration (rad, log)")
+    ax.set_title("Joint travel per iteration, paper-only (solid FABRIK, dotted CCD)", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=6.5, ncol=2)
+
+    ax = axes[1]
+    pos = np.arange(len(keys))
+    for off, method in ((-0.18, "fabrik"), (0.18, "ccd")):
+        series = []
+        for key in keys:
+            ratios = np.array([m.tip_path_ratio for m in raw["motions"][key][method]])
+            series.append(ratios[np.isfinite(ratios)])
+        ax.boxplot(
+            series,
+            positions=pos + off,
+            widths=0.3,
+            orientation="horizontal",
+            showfliers=False,
+            patch_artist=True,
+            boxprops={"facecolor": COLORS[method], "alpha": 0.6},
+            medianprops={"color": "k"},
+        )
+    ax.set_yticks(pos, keys, fontsize=7)
+    ax.axvline(1.0, color="0.3", ls="--", lw=0.8)
+    ax.set_xlabel("tip path over the iterations / straight line to the target (1 = straight)")
+    ax.set_title(
+        "Tip path over straight line (boxes 25-75 %, whiskers 1.5 IQR): blue FABRIK, orange CCD",
+        fontsize=10,
+    )
+    ax.grid(True, which="both", axis="x", alpha=0.3)
+    ax.invert_yaxis()
+    fig.suptitle("The paper's smoother-motion claim, measured (dqfabrik bench motion)", fontsize=11)
+    _footer(fig, data["machine"])
+    return [_save(fig, outdir / "motion.png")]
