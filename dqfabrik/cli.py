@@ -133,7 +133,10 @@ def _kwargs(name: str, args: argparse.Namespace) -> dict:
     if name in ("ccd-variants", "motion", "experiment"):
         # --targets for the subcommand run alone (None: its own default); --arm-targets too
         n = args.targets if args.subcommand == name else None
-        return {"n": n, "seed": args.seed, "arm_targets_n": args.arm_targets, "progress": progress}
+        kw = {"n": n, "seed": args.seed, "arm_targets_n": args.arm_targets, "progress": progress}
+        if name == "experiment":  # its CSVs go beside the JSON
+            kw["csv_dir"] = args.json.parent if args.json is not None else DEFAULT_OUT
+        return kw
     return {"progress": progress}
 
 

@@ -11,6 +11,8 @@
 * ``motion``: the paper's smoother-motion claim measured: joint travel per iteration, the
   largest single-iteration joint change, the tip's path against the straight line, on the
   Table 1 targets and the 6- and 7-DOF arms (:mod:`dqfabrik.motion`).
+* ``experiment``: :func:`run_experiment` (shared with the app) on the SCARA's rings and the
+  arms, Table 1 and iteration histograms per robot, each run as CSV.
 * ``ccd-variants``: the CCD variants a reader would try to reproduce Table 1's 11.66 (sweep
   order, classic aim, counting joint updates), beside the paper's figure.
 
@@ -29,6 +31,15 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from .experiment import (
+    Experiment,
+    MethodRun,
+    format_experiment,
+    read_csv,
+    run_experiment,
+    run_experiment_bench,
+    write_csv,
+)
 from .experiments import (
     CCD_FORMULATION,
     PAPER_TABLE1,
@@ -55,13 +66,17 @@ __all__ = [
     "CCD_VARIANTS",
     "PAPER_TABLE1",
     "ArmTargets",
+    "Experiment",
+    "MethodRun",
     "Benchmark",
     "ScaraDatabase",
     "arm_targets",
     "joint_updates",
     "model_target",
     "run_ccd_variants",
+    "read_csv",
     "run_circle",
+    "run_experiment",
     "run_figure4",
     "run_models",
     "run_motion",
@@ -69,6 +84,7 @@ __all__ = [
     "run_rates",
     "run_table1",
     "scara_database",
+    "write_csv",
 ]
 
 
@@ -137,6 +153,14 @@ BENCHMARKS: dict[str, Benchmark] = {
             run_motion,
             format_motion,
             "plot_motion",
+        ),
+        Benchmark(
+            "experiment",
+            "the app's experiment runner: both methods on the SCARA rings and FK targets of "
+            "puma560 and iiwa7, Table 1 and histograms per robot, CSV per run",
+            run_experiment_bench,
+            format_experiment,
+            "plot_experiment",
         ),
         Benchmark(
             "ccd-variants",

@@ -11,6 +11,7 @@ from .. import dq
 __all__ = [
     "matplotlib_missing",
     "plot_circle",
+    "plot_experiment",
     "plot_figure4",
     "plot_models",
     "plot_motion",
@@ -325,3 +326,37 @@ def plot_motion(data: dict, raw: dict, outdir: Path) -> list[Path]:
     fig.suptitle("The paper's smoother-motion claim, measured (dqfabrik bench motion)", fontsize=11)
     _footer(fig, data["machine"])
     return [_save(fig, outdir / "motion.png")]
+
+
+def plot_experiment(data: dict, raw: dict, outdir: Path) -> list[Path]:
+    """Iteration histograms of both methods, one panel per robot and settings."""
+    plt = _plt()
+    keys = list(data["runs"])
+    cols = 2
+    rows = max(1, (len(keys) + cols - 1) // cols)
+    fig, axes = plt.subplots(
+        rows, cols, figsize=(11, 3.2 * rows), squeeze=False, layout="constrained"
+    )
+    for ax, key in zip(axes.flat, keys):
+        h = data["runs"][key]["histograms"]
+        edges = np.array(h["edges"])
+        for method in ("fabrik", "ccd"):
+            s = data["runs"][key]["summary"][method]
+            ax.stairs(
+                h[method],
+                edges,
+                color=COLORS[method],
+                lw=1.6,
+                label=f"{LABELS[method]} (mean {s['mean_iterations']:.2f})",
+            )
+        ax.set_xscale("symlog", linthresh=40)
+        ax.set_title(f"{key}: {data['runs'][key]['n_targets']} targets", fontsize=9)
+        ax.set_xlabel("iterations")
+        ax.set_ylabel("targets")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[len(keys) :]:
+        ax.set_visible(False)
+    fig.suptitle("Experiment: iterations per target, both methods (dqfabrik bench experiment)")
+    _footer(fig, data["machine"])
+    return [_save(fig, outdir / "experiment_histograms.png")]
