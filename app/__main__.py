@@ -22,9 +22,9 @@ import viser
 from dqfabrik import DQFabrikError
 
 from .robot import RobotSpec, load_robot, shipped_specs, spec_from_arg
-from .runner import presets
 from .scene import camera_pose
 from .session import Session
+from .targets import presets
 
 __all__ = ["create_app", "main"]
 

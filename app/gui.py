@@ -1,42 +1,182 @@
 """The control panel of one client: one function per folder, each returning its handles.
 
-The functions only build widgets; :mod:`app.session` attaches the callbacks.
+The functions only build widgets; :mod:`app.session` attaches the callbacks and
+:mod:`app.lesson` decides what they mean. Units on the panel: mm and degrees.
 """
 
 from __future__ import annotations
 
+import html
+import math
+import re
 from dataclasses import dataclass
 
-import numpy as np
 import viser
-import viser.uplot
 
-from .runner import ERROR_FLOOR, METHOD_COLORS, METHOD_LABELS, METHODS, Settings
+from .lesson import Settings
+from .plot import AUX_CLASS, Y_RANGE
+from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS, STAGE_COLORS, STAGE_TITLES
 
 __all__ = [
     "CircleControls",
+    "LessonControls",
     "ResultControls",
     "SetupControls",
     "SolverControls",
     "StepControls",
     "TargetControls",
     "circle_folder",
+    "lesson_folder",
     "result_folder",
-    "read_settings",
+    "setup_folder",
     "solver_folder",
     "step_folder",
-    "setup_folder",
     "target_folder",
 ]
 
-START_LABELS = {True: "previous solution (continuity)", False: "initial pose (paper)"}
-PRESETS = ("Near base", "Far", "Unreachable")
-STEP_BUTTONS = ("◀ Prev", "Play", "Next ▶")
-PLOT_FLOOR = float(np.log10(ERROR_FLOOR))
+START_LABELS = {"arm": "the arm's pose (continuity)", "initial": "the initial pose (paper)"}
+PRESET_LABELS = {"near": "Near base", "mid": "Mid", "far": "Far", "unreachable": "Unreachable"}
+
+INSTRUCTIONS = (
+    "**Drag the gizmo** at the arm's tip: arrows move the target, rings turn it. While you "
+    "drag, the arm follows. When you let go, the solver runs from the pose the drag began "
+    "at: step through every iteration under *Iterations*, or press Play."
+)
+
+# The legend's helper series (markers, band edges) would only ever show NaN: hide them.
+PAGE_CSS = f"<style>.u-legend .{AUX_CLASS} {{ display: none !important; }}</style>"
 
 
 def _css(rgb: tuple[int, int, int]) -> str:
     return "#{:02x}{:02x}{:02x}".format(*rgb)
+
+
+def _swatch(rgb: tuple[int, int, int], text: str, shape: str = "border-radius:2px") -> str:
+    return (
+        f'<span style="display:inline-block;width:0.9em;height:0.9em;background:{_css(rgb)};'
+        f'{shape};margin:0 0.3em 0 0.6em;vertical-align:middle"></span>{text}'
+    )
+
+
+def colour_key() -> str:
+    """HTML: what the colours in the scene and the plot mean."""
+    stages = "".join(
+        _swatch(STAGE_COLORS[s], STAGE_TITLES[s])
+        for s in ("forward", "backward", "orientation", "sweep", "refine", "restart")
+    )
+    methods = "".join(_swatch(METHOD_COLORS[m], METHOD_LABELS[m]) for m in METHODS)
+    marks = _swatch((255, 200, 0), "joint that turned most", "border-radius:50%") + _swatch(
+        (255, 176, 0), "step shown (plot)", "border-radius:50%"
+    )
+    return (
+        f'{PAGE_CSS}<div style="font-size:0.85em;line-height:1.7">'
+        f"<b>Stages</b>{stages}<br><b>Methods</b>{methods} (compare: CCD's arm stands to the "
+        f"right of FABRIK's)<br>{marks}</div>"
+    )
+
+
+@dataclass
+class LessonControls:
+    instructions: viser.GuiMarkdownHandle
+    key: viser.GuiHtmlHandle
+    status: viser.GuiMarkdownHandle
+
+
+def lesson_folder(gui: viser.GuiApi) -> LessonControls:
+    """What to do, the colour key, and why a target was not met."""
+    with gui.add_folder("Lesson"):
+        instructions = gui.add_markdown(INSTRUCTIONS)
+        key = gui.add_html(colour_key())
+        status = gui.add_markdown("")
+    return LessonControls(instructions, key, status)
+
+
+STEP_ID = "dqf-step"
+"""The DOM id of the step sentence (the browser tests read it there)."""
+
+
+def step_html(text: str) -> str:
+    """The step sentence (markdown with ``**bold**`` only) as HTML under :data:`STEP_ID`."""
+    body = html.escape(text)
+    body = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", body)
+    body = re.sub(r"\*(.+?)\*", r"<i>\1</i>", body)
+    return f'<div id="{STEP_ID}" style="font-size:0.9em;line-height:1.45">{body}</div>'
+
+
+@dataclass
+class StepControls:
+    step: viser.GuiSliderHandle
+    prev: viser.GuiButtonHandle
+    play: viser.GuiButtonHandle
+    next: viser.GuiButtonHandle
+    text: viser.GuiHtmlHandle
+    ghosts: viser.GuiCheckboxHandle
+    count: viser.GuiSliderHandle
+
+
+def step_folder(gui: viser.GuiApi) -> StepControls:
+    """The step slider (a stage per step; an iteration per step when comparing), prev, play,
+    next, what the step does, and the ghosts of earlier iterations."""
+    with gui.add_folder("Iterations"):
+        step = gui.add_slider("Step", min=0, max=1, step=1, initial_value=0)
+        prev = gui.add_button("Prev", icon=viser.Icon.PLAYER_TRACK_PREV)
+        play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
+        nxt = gui.add_button("Next", icon=viser.Icon.PLAYER_TRACK_NEXT)
+        text = gui.add_html(step_html(""))
+        ghosts = gui.add_checkbox("Show ghosts", True, hint="Earlier iterations, fading out")
+        count = gui.add_slider("Ghosts (max)", min=1, max=20, step=1, initial_value=6)
+    return StepControls(step, prev, play, nxt, text, ghosts, count)
+
+
+@dataclass
+class ResultControls:
+    readout: viser.GuiHtmlHandle
+    plot: viser.GuiUplotHandle
+    plot_key: viser.GuiMarkdownHandle
+
+
+def plot_axes() -> tuple[dict, dict]:
+    """x: whole iterations; y: error on a log axis, titled with its units."""
+    whole = (1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000)
+    decades = tuple(10.0**k for k in range(-3, 5))
+    return (
+        {"label": "iteration", "incrs": whole},
+        {
+            "label": "error: mm (solid), degrees (dashed)",
+            "size": 52,
+            "splits": decades,
+            "values": ("0.001", "0.01", "0.1", "1", "10", "100", "1000", "10⁴"),
+        },
+    )
+
+
+def plot_scales(x_max: float) -> dict[str, dict]:
+    return {
+        "x": {"time": False, "auto": False, "range": (0.0, max(float(x_max), 1.0))},
+        "y": {"distr": 3, "auto": False, "range": Y_RANGE},
+    }
+
+
+def result_folder(gui: viser.GuiApi) -> ResultControls:
+    """The result table (one colour per method) and the error curves."""
+    import numpy as np
+
+    with gui.add_folder("Result"):
+        readout = gui.add_html("")
+        plot = gui.add_uplot(
+            data=(np.array([0.0, 1.0]), np.full(2, np.nan)),
+            series=({"label": "iteration"}, {"label": "position (mm)"}),
+            scales=plot_scales(1.0),
+            axes=plot_axes(),
+            title="Error after each iteration",
+            aspect=1.2,
+            padding=(14, 18, 0, 4),
+        )
+        plot_key = gui.add_markdown(
+            "Shaded band: refine's iterations (beyond the paper); square at the top: a "
+            "restart; yellow dot: the step shown."
+        )
+    return ResultControls(readout, plot, plot_key)
 
 
 @dataclass
@@ -45,12 +185,13 @@ class SetupControls:
     info: viser.GuiMarkdownHandle
     method: viser.GuiDropdownHandle
     compare: viser.GuiCheckboxHandle
+    beyond: viser.GuiCheckboxHandle
 
 
 def setup_folder(
     gui: viser.GuiApi, labels: list[str], initial: str, settings: Settings
 ) -> SetupControls:
-    """Robot choice (the shipped ones and a ``--robot`` file), method and compare mode."""
+    """Robot, method, compare mode and the switch to the beyond-the-paper stages."""
     with gui.add_folder("Robot and method"):
         robot = gui.add_dropdown("Robot", tuple(labels), initial_value=initial)
         info = gui.add_markdown("")
@@ -60,19 +201,26 @@ def setup_folder(
             initial_value=METHOD_LABELS[settings.method],
         )
         compare = gui.add_checkbox(
-            "Compare FABRIK + CCD",
+            "Compare FABRIK and CCD",
             settings.compare,
-            hint="Solve with both; the other method is overlaid in red",
+            hint="Both methods from the same start pose, side by side, stepped together",
         )
-    return SetupControls(robot, info, method, compare)
+        beyond = gui.add_checkbox(
+            "Beyond the paper",
+            settings.beyond,
+            hint="FABRIK carries the target's whole frame through both stages, and a refine "
+            "stage (damped least squares) closes the last part; off: the paper's method",
+        )
+    return SetupControls(robot, info, method, compare, beyond)
 
 
 @dataclass
 class TargetControls:
     position: viser.GuiVector3Handle
     rpy: viser.GuiVector3Handle
+    message: viser.GuiMarkdownHandle
     snap: viser.GuiButtonHandle
-    presets: viser.GuiButtonGroupHandle
+    presets: dict[str, viser.GuiButtonHandle]
 
 
 def target_folder(gui: viser.GuiApi) -> TargetControls:
@@ -82,154 +230,65 @@ def target_folder(gui: viser.GuiApi) -> TargetControls:
         rpy = gui.add_vector3(
             "Roll/pitch/yaw (°)", (0.0, 0.0, 0.0), step=0.1, hint="URDF convention: Rz Ry Rx"
         )
+        message = gui.add_markdown("", visible=False)
         snap = gui.add_button("Snap to end effector", icon=viser.Icon.TARGET)
-        presets = gui.add_button_group("Presets", PRESETS)
-    return TargetControls(position, rpy, snap, presets)
+        presets = {key: gui.add_button(label) for key, label in PRESET_LABELS.items()}
+    return TargetControls(position, rpy, message, snap, presets)
 
 
 @dataclass
 class SolverControls:
     start: viser.GuiDropdownHandle
     tol_mm: viser.GuiNumberHandle
-    tol_mrad: viser.GuiNumberHandle
+    orientation_tol_deg: viser.GuiNumberHandle
     max_iter: viser.GuiNumberHandle
     limits: viser.GuiCheckboxHandle
     orientation: viser.GuiCheckboxHandle
-    paper_only: viser.GuiCheckboxHandle
-
-
-def read_settings(setup: SetupControls, solver: SolverControls) -> Settings:
-    """The panel's values as :class:`~app.runner.Settings`."""
-    method = next(m for m in METHODS if METHOD_LABELS[m] == setup.method.value)
-    return Settings(
-        method=method,
-        compare=bool(setup.compare.value),
-        tol=float(solver.tol_mm.value) * 1e-3,
-        orientation_tol=float(solver.tol_mrad.value) * 1e-3,
-        max_iter=int(solver.max_iter.value),
-        limits=bool(solver.limits.value),
-        orientation=bool(solver.orientation.value),
-        paper_only=bool(solver.paper_only.value),
-        continuity=solver.start.value == START_LABELS[True],
-    )
+    messages: dict[str, viser.GuiMarkdownHandle]
 
 
 def solver_folder(gui: viser.GuiApi, settings: Settings) -> SolverControls:
-    """Start pose, tolerances, budget and the switches."""
+    """Start pose, tolerances, budget and the switches; a message line under each number."""
+    messages = {}
     with gui.add_folder("Solver settings"):
         start = gui.add_dropdown(
-            "Start from",
-            tuple(START_LABELS.values()),
-            initial_value=START_LABELS[settings.continuity],
+            "Start from", tuple(START_LABELS.values()), initial_value=START_LABELS[settings.start]
         )
-        tol_mm = gui.add_number("Tolerance (mm)", settings.tol * 1e3, min=1e-3, step=0.01)
-        tol_mrad = gui.add_number(
-            "Orient. tol (mrad)", settings.orientation_tol * 1e3, min=1e-3, step=0.01
+        tol_mm = gui.add_number("Tolerance (mm)", settings.tol * 1e3, step=0.01)
+        messages["tol_mm"] = gui.add_markdown("", visible=False)
+        ori = gui.add_number(
+            "Orient. tol. (°)", round(math.degrees(settings.orientation_tol), 4), step=0.01
         )
-        max_iter = gui.add_number("Max iterations", settings.max_iter, min=1, max=5000, step=1)
+        messages["orientation_tol_deg"] = gui.add_markdown("", visible=False)
+        max_iter = gui.add_number("Max iterations", settings.max_iter, step=1)
+        messages["max_iter"] = gui.add_markdown("", visible=False)
         limits = gui.add_checkbox("Joint limits", settings.limits)
         orientation = gui.add_checkbox("Orientation control", settings.orientation)
-        paper_only = gui.add_checkbox(
-            "Paper only",
-            settings.paper_only,
-            hint="refine=False, fold_orientation=False: the paper's method as written",
-        )
-    return SolverControls(start, tol_mm, tol_mrad, max_iter, limits, orientation, paper_only)
-
-
-@dataclass
-class StepControls:
-    step: viser.GuiSliderHandle
-    buttons: viser.GuiButtonGroupHandle
-    text: viser.GuiMarkdownHandle
-    ghosts: viser.GuiCheckboxHandle
-    count: viser.GuiSliderHandle
-
-
-def step_folder(gui: viser.GuiApi) -> StepControls:
-    """The step slider (one trace row per step), prev/play/next, what the step does, ghosts."""
-    with gui.add_folder("Iterations"):
-        step = gui.add_slider("Step", min=0, max=1, step=1, initial_value=0)
-        buttons = gui.add_button_group("Steps", STEP_BUTTONS)
-        text = gui.add_markdown("")
-        ghosts = gui.add_checkbox("Show ghosts", True)
-        count = gui.add_slider("Ghosts (max)", min=1, max=40, step=1, initial_value=12)
-    return StepControls(step, buttons, text, ghosts, count)
-
-
-def plot_scales(x_max: float) -> dict[str, viser.uplot.Scale]:
-    """The error plot's axes: iterations ``0..x_max``; log10 errors from the floor to 10."""
-    return {
-        "x": viser.uplot.Scale(time=False, auto=False, range=(0.0, float(x_max))),
-        # Fixed: uPlot's auto range does not skip NaN gaps on a linear axis.
-        "y": viser.uplot.Scale(auto=False, range=(PLOT_FLOOR, 1.0)),
-    }
-
-
-@dataclass
-class ResultControls:
-    readout: viser.GuiMarkdownHandle
-    plot: viser.GuiUplotHandle
-
-
-def result_folder(gui: viser.GuiApi) -> ResultControls:
-    """Per-method readout and the error curves (log scale) against iteration."""
-    with gui.add_folder("Result"):
-        readout = gui.add_markdown("")
-        series = [viser.uplot.Series(label="iteration")]
-        for m in METHODS:
-            colour = _css(METHOD_COLORS[m])
-            series.append(
-                viser.uplot.Series(
-                    label=f"{METHOD_LABELS[m]} pos", stroke=colour, width=2, spanGaps=True
-                )
-            )
-            series.append(
-                viser.uplot.Series(
-                    label=f"{METHOD_LABELS[m]} ori",
-                    stroke=colour,
-                    width=1.5,
-                    dash=(6.0, 4.0),
-                    spanGaps=True,
-                )
-            )
-        series.append(
-            viser.uplot.Series(
-                label="step",
-                stroke="#ffb000",
-                width=0,
-                points={"show": True, "size": 9, "fill": "#ffb000", "stroke": "#000000"},
-            )
-        )
-        empty = tuple(np.array([0.0, 1.0]) for _ in range(len(series)))
-        plot = gui.add_uplot(
-            data=tuple(np.full(2, np.nan) if i else e for i, e in enumerate(empty)),
-            series=tuple(series),
-            scales=plot_scales(1.0),
-            title="log10 error vs iteration (-3 = 1 mm, 1 mrad)",
-            aspect=1.3,
-        )
-    return ResultControls(readout, plot)
+        messages["orientation"] = gui.add_markdown("", visible=False)
+    return SolverControls(start, tol_mm, ori, max_iter, limits, orientation, messages)
 
 
 @dataclass
 class CircleControls:
     spacing: viser.GuiDropdownHandle
-    radius: viser.GuiNumberHandle
     run: viser.GuiButtonHandle
     clear: viser.GuiButtonHandle
     status: viser.GuiMarkdownHandle
 
 
-def circle_folder(gui: viser.GuiApi, radius: float) -> CircleControls:
+SPACINGS = {"10°": 10.0, "30°": 30.0}
+
+
+def circle_folder(gui: viser.GuiApi) -> CircleControls:
     """The paper's Figure 6: the target follows a circle, both methods leave a trail."""
     with gui.add_folder("Circle demo (Fig. 6)", expand_by_default=False):
-        spacing = gui.add_dropdown("Points apart", ("10°", "30°"), initial_value="30°")
-        radius_h = gui.add_number("Radius (m)", round(radius, 3), min=0.01, max=2.0, step=0.01)
+        spacing = gui.add_dropdown("Points apart", tuple(SPACINGS), initial_value="30°")
         run = gui.add_button("Run circle", icon=viser.Icon.PLAYER_PLAY)
         clear = gui.add_button("Clear trails", icon=viser.Icon.TRASH)
         status = gui.add_markdown(
-            "FABRIK (blue) and CCD (red) each start from their previous answer; the trails "
-            "follow the tip through every iteration."
+            "The target steps round a circle the arm can follow (positions only, as in the "
+            "paper's Figure 6). FABRIK (blue trail) and CCD (red trail) both start from the "
+            "arm's pose, then each from its own previous answer; the trails follow the tip "
+            "through every iteration."
         )
-    return CircleControls(spacing, radius_h, run, clear, status)
+    return CircleControls(spacing, run, clear, status)

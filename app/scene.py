@@ -1,7 +1,7 @@
-"""The 3D scene of one client: robot, compare overlay, ghosts, step skeleton, gizmo and trails.
+"""The 3D scene of one client: the arms, their ghosts and step skeletons, reach, trails.
 
 Each class owns a few scene nodes under one name and knows how to redraw them from arrays
-that :mod:`app.runner` computed; none of them solves anything. ``target`` is a
+that :mod:`app.traceview` computed; none of them solves anything. ``target`` is a
 ``viser.ClientHandle`` (one browser tab) or the ``viser.ViserServer`` (all tabs; used by the
 latency script).
 """
@@ -15,10 +15,12 @@ from viser.extras import ViserUrdf
 from dqfabrik.dq import translation as dqfabrik_translation
 
 from .robot import Robot, load_urdf_with_meshes
-from .runner import METHOD_COLORS, STAGE_COLORS, TraceView, ramp, stage_kind
+from .traceview import METHOD_COLORS, METHOD_LABELS, STAGE_COLORS, TraceView, ramp, stage_kind
 
 __all__ = [
+    "ArmLayers",
     "GhostLayer",
+    "ReachLayer",
     "RobotLayer",
     "StepLayer",
     "TrailLayer",
@@ -28,6 +30,13 @@ __all__ = [
 
 Target = viser.ViserServer | viser.ClientHandle
 
+GHOST_RAMPS = {
+    "fabrik": ((214, 222, 236), (70, 110, 170)),
+    "ccd": ((238, 214, 214), (170, 60, 60)),
+}
+"""Ghost colours per method, oldest to newest."""
+GHOST_OPACITY = (0.12, 0.5)
+"""Ghost opacity, oldest to newest: old iterations fade so that the arm stays readable."""
 GHOST_SCALES = (1.006, 1.05)
 """Ghost meshes are drawn slightly larger than the links, the newest least, the oldest most:
 a link that only turns about its own axis of symmetry (a base column) would otherwise give
@@ -37,13 +46,14 @@ OVERLAY_SCALE = 1.002
 
 
 def camera_pose(
-    robot: Robot, targets: list[np.ndarray] | None = None
+    robot: Robot, targets: list[np.ndarray] | None = None, top: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(position, look_at)`` of a camera that frames ``robot`` from the front-right, above.
 
     What must be seen: the base, the joints at the initial pose and the ``targets`` (4, 4)
     (the presets). The camera looks at the middle of their bounding box from 2.1 times its
-    half-diagonal away, shifted so that the robot sits left of the control panel.
+    half-diagonal away, shifted so that the robot sits left of the control panel. ``top``:
+    look down from above (a planar arm).
     """
     chain = robot.chain
     points = [np.zeros((1, 3)), dqfabrik_translation(chain.frames(chain.default_q()))]
@@ -52,7 +62,7 @@ def camera_pose(
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     lo[2] = min(lo[2], 0.0)
     radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.2)
-    view = np.array([0.56, -0.66, 0.38])
+    view = np.array([0.12, -0.14, 0.98]) if top else np.array([0.56, -0.66, 0.38])
     view /= np.linalg.norm(view)
     right = np.cross(-view, [0.0, 0.0, 1.0])
     right /= np.linalg.norm(right)
@@ -154,8 +164,11 @@ class GhostLayer:
     """Translucent copies of the robot (one batched-mesh node per link, one instance per ghost)
     and thin stage skeletons (line segments), under ``name``."""
 
-    def __init__(self, target: Target, robot: Robot, name: str = "/ghosts") -> None:
+    def __init__(
+        self, target: Target, robot: Robot, name: str = "/ghosts", method: str = "fabrik"
+    ) -> None:
         self.robot = robot
+        self.method = method
         self.root = target.scene.add_frame(name, show_axes=False)
         one_wxyz = np.array([[1.0, 0.0, 0.0, 0.0]])
         one_pos = np.zeros((1, 3))
@@ -196,13 +209,14 @@ class GhostLayer:
         being shown, detached or not) in its stage's colour, and thin skeletons of
         ``skeleton_rows``."""
         rows = np.asarray(rows, dtype=np.intp)
-        colors = ramp(len(rows))
-        opac = np.linspace(0.45, 0.8, len(rows)) if len(rows) > 1 else np.full(len(rows), 0.8)
+        colors = ramp(len(rows), *GHOST_RAMPS[self.method])
+        lo_op, hi_op = GHOST_OPACITY
+        opac = np.linspace(lo_op, hi_op, len(rows)) if len(rows) > 1 else np.full(len(rows), hi_op)
         if current is not None:
             rows = np.append(rows, current)
             colour = STAGE_COLORS.get(stage_kind(view.stage[current]), (0, 0, 0))
             colors = np.vstack([colors, np.array([colour], dtype=np.uint8)])
-            opac = np.append(opac, 1.0)
+            opac = np.append(opac, 0.85)
         if self.links:
             wxyz, pos = view.ghost_instances(rows, self.robot.ghost_links)
             age = np.linspace(1.0, 0.0, len(rows)) if len(rows) > 1 else np.zeros(len(rows))
@@ -354,4 +368,110 @@ class TrailLayer:
         _hide_or_set(self.lines[method], len(segs), points=segs, colors=cols)
 
     def remove(self) -> None:
+        self.root.remove()
+
+
+class ReachLayer:
+    """A translucent sphere of the arm's reach about its first joint, shown when a target lies
+    beyond it."""
+
+    def __init__(self, target: Target, robot: Robot, name: str = "/reach") -> None:
+        chain = robot.chain
+        self.sphere = target.scene.add_icosphere(
+            name,
+            radius=float(chain.reach),
+            color=(150, 150, 160),
+            subdivisions=4,
+            opacity=0.12,
+            position=tuple(dqfabrik_translation(chain.offsets[0])),
+            cast_shadow=False,
+            receive_shadow=False,
+            visible=False,
+        )
+
+    @property
+    def visible(self) -> bool:
+        return self.sphere.visible
+
+    @visible.setter
+    def visible(self, value: bool) -> None:
+        self.sphere.visible = bool(value)
+
+    def remove(self) -> None:
+        self.sphere.remove()
+
+
+class ArmLayers:
+    """One method's arm in the scene: the robot, its ghosts and step skeleton, and a label,
+    under a frame at ``offset`` (the compare arm stands beside the main one, with a copy of
+    the target)."""
+
+    def __init__(
+        self,
+        target: Target,
+        robot: Robot,
+        method: str,
+        prefix: str = "",
+        offset: np.ndarray | None = None,
+    ) -> None:
+        self.method = method
+        self.root = target.scene.add_frame(
+            prefix or "/main",
+            show_axes=False,
+            position=tuple(np.zeros(3) if offset is None else offset),
+        )
+        self.robot = RobotLayer(target, robot, f"{prefix}/robot")
+        self.ghosts = GhostLayer(target, robot, f"{prefix}/ghosts", method)
+        self.step = StepLayer(target, robot, f"{prefix}/step")
+        size = robot.size
+        self.label = target.scene.add_label(
+            f"{prefix}/label",
+            METHOD_LABELS[method],
+            position=(0.0, 0.0, -0.06 * size),
+            font_screen_scale=1.3,
+            visible=False,
+        )
+        self.target = (
+            target.scene.add_frame(
+                f"{prefix}/target",
+                axes_length=0.12 * size,
+                axes_radius=0.005 * size,
+                visible=False,
+            )
+            if prefix
+            else None
+        )
+
+    def set_method(self, method: str) -> None:
+        self.method = method
+        self.ghosts.method = method
+        self.label.text = METHOD_LABELS[method]
+
+    def show_target(self, pose: np.ndarray | None) -> None:
+        """The compare arm's copy of the target ``(4, 4)`` (its base frame)."""
+        if self.target is None:
+            return
+        if pose is None:
+            self.target.visible = False
+            return
+        from dqfabrik import dq
+
+        self.target.wxyz = dq.quat_from_matrix(pose[:3, :3])
+        self.target.position = pose[:3, 3]
+        self.target.visible = True
+
+    @property
+    def visible(self) -> bool:
+        return self.root.visible
+
+    @visible.setter
+    def visible(self, value: bool) -> None:
+        self.root.visible = bool(value)
+
+    def remove(self) -> None:
+        for layer in (self.robot, self.ghosts, self.step):
+            layer.remove()
+        self.label.remove()
+        if self.target is not None:
+            self.target.remove()
         self.root.remove()

@@ -1,61 +1,51 @@
-"""One browser tab's app: its scene, its panel, its solver worker, wired together.
+"""One browser tab: the viser shell around a :class:`~app.lesson.Lesson`.
 
-A :class:`Session` is built per client in ``server.on_client_connect`` (so two tabs never share
-state), or on the server itself (all tabs, used by :mod:`app.latency`). Every callback is
-cheap: it reads the gizmo or the panel and hands a job to the session's
-:class:`~app.runner.LatestWorker`, which loads robots, solves and redraws on one thread. A drag
-that arrives while a solve runs replaces any waiting one: the newest target wins.
+The shell binds widgets and scene nodes to the lesson and nothing more: every callback turns
+a user's action into a lesson event, hands the job that comes out to the tab's
+:class:`~app.worker.LatestWorker` (solves run there, never on viser's event loop), and draws
+the lesson's :class:`~app.lesson.Display` when an answer is accepted. A session is built per
+client in ``server.on_client_connect`` (two tabs never share state), or on the server itself
+(all tabs; used by :mod:`app.latency`).
 """
 
 from __future__ import annotations
 
+import logging
 import threading
 import time
 from collections import deque
-from collections.abc import Iterator
-from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import viser
 
-from dqfabrik import dq
-
 from . import gui as panel
+from .lesson import Display, Job, Lesson, Settings, display_value, run_job
+from .poses import BadPose, pose_parts, rpy_to_wxyz, wxyz_to_rpy
+from .readout import readout_html
 from .robot import Robot, RobotSpec, load_robot
-from .runner import (
-    METHOD_COLORS,
-    LatestWorker,
-    Runner,
-    Settings,
-    Solved,
-    SolveRequest,
-    TraceView,
-    circle_targets,
-    error_series,
-    pose_matrix,
-    pose_parts,
-    presets,
-    readout_markdown,
-    rpy_to_wxyz,
-    tip_path,
-    wxyz_to_rpy,
-)
-from .scene import GhostLayer, RobotLayer, StepLayer, TrailLayer, add_environment, camera_pose
+from .scene import ArmLayers, ReachLayer, TrailLayer, add_environment, camera_pose
+from .targets import circle_targets
+from .traceview import METHOD_LABELS, METHODS
 
 __all__ = ["Published", "Session"]
+
+log = logging.getLogger(__name__)
 
 PLAY_PERIOD = 0.35
 """Seconds per step while playing."""
 CIRCLE_PAUSE = 0.15
 """Seconds between two circle points, so the demo can be watched."""
+COMPARE_GAP = 1.3
+"""The compare arm stands this many robot sizes to the right of the main one."""
 
 
 @dataclass(frozen=True)
 class Published:
-    """What one drawn request cost: for the latency script and the tests."""
+    """What one drawn job cost: for the latency script and the tests."""
 
     seq: int
+    kind: str
     t_request: float
     t_done: float
     solve_ms: dict[str, float]
@@ -74,37 +64,19 @@ class _Scene:
 
     robot: Robot
     env: list
-    main: RobotLayer
-    other: RobotLayer
-    ghosts: GhostLayer
-    step: StepLayer
+    main: ArmLayers
+    other: ArmLayers
+    reach: ReachLayer
     trails: TrailLayer
     gizmo: viser.TransformControlsHandle
-    presets: dict[str, np.ndarray]
-    runner: Runner
-    home0: np.ndarray
+    offset: np.ndarray
 
     def remove(self) -> None:
-        for layer in (self.main, self.other, self.ghosts, self.step, self.trails):
+        for layer in (self.main, self.other, self.reach, self.trails):
             layer.remove()
         for node in self.env:
             node.remove()
         self.gizmo.remove()
-
-
-@dataclass
-class _Circle:
-    run: int
-    targets: np.ndarray
-    index: int = 0
-
-
-@dataclass
-class _State:
-    solved: dict[str, Solved] = field(default_factory=dict)
-    views: dict[str, TraceView] = field(default_factory=dict)
-    step: int = 0
-    plot_x_max: float = -1.0
 
 
 class Session:
@@ -122,35 +94,30 @@ class Session:
         if initial.label not in self.specs:
             self.specs = {initial.label: initial, **self.specs}
         self.lock = threading.RLock()
-        self._local = threading.local()
-        self._seq = 0
-        self._published: list[Published] = []
-        # Values the server last wrote into the typed pose fields. The page may send a field's
-        # value back after the server set it; such an echo (of this or an older value) is not
-        # a user's edit and must not move the target back.
-        self._shown_position: deque[tuple[float, ...]] = deque(maxlen=64)
-        self._shown_rpy: deque[tuple[float, ...]] = deque(maxlen=64)
-        self._published_cond = threading.Condition()
+        self.lesson: Lesson | None = None
         self._scene: _Scene | None = None
-        self._state = _State()
+        self._published: list[Published] = []
+        self._published_cond = threading.Condition()
+        # Values the server last wrote into the typed pose fields: the page may send a field's
+        # value back after the server set it, and such an echo is not a user's edit.
+        self._shown: deque[tuple[float, ...]] = deque(maxlen=64)
+        self._plot_labels: tuple[str, ...] = ()
         self._playing = False
-        self._player: threading.Thread | None = None
-        self._circle: _Circle | None = None
+        self._circle: int | None = None  # the running circle demo's number
         self._circle_runs = 0
         self._closed = False
+        self._reverting: str | None = None
+        self._settings = settings or Settings()
 
         gui = target.gui
-        settings = settings or Settings()
-        self.ui_setup = panel.setup_folder(gui, list(self.specs), initial.label, settings)
-        self.ui_target = panel.target_folder(gui)
+        self.ui_lesson = panel.lesson_folder(gui)
         self.ui_steps = panel.step_folder(gui)
         self.ui_result = panel.result_folder(gui)
-        self.ui_solver = panel.solver_folder(gui, settings)
-        self.ui_circle = panel.circle_folder(gui, 0.15)
-        self.worker = LatestWorker(
-            {"robot": self._load, "solve": self._solve, "circle": self._circle_step},
-            name=f"dqfabrik-session-{id(self):x}",
-        )
+        self.ui_setup = panel.setup_folder(gui, list(self.specs), initial.label, self._settings)
+        self.ui_target = panel.target_folder(gui)
+        self.ui_solver = panel.solver_folder(gui, self._settings)
+        self.ui_circle = panel.circle_folder(gui)
+        self.worker = _worker(self)
         self._wire()
         self.worker.submit("robot", initial)
 
@@ -165,72 +132,39 @@ class Session:
         return None if self._scene is None else self._scene.gizmo
 
     @property
-    def views(self) -> dict[str, TraceView]:
-        return self._state.views
-
-    @property
-    def solved(self) -> dict[str, Solved]:
-        return self._state.solved
-
-    @property
-    def step(self) -> int:
-        return self._state.step
-
-    @property
     def published(self) -> list[Published]:
         with self._published_cond:
             return list(self._published)
 
-    def settings(self) -> Settings:
-        """The solver panel's current values."""
-        return panel.read_settings(self.ui_setup, self.ui_solver)
-
-    def request_solve(self, fresh: bool = False) -> int:
-        """Solve for the gizmo's current pose (newest wins); returns the request's number."""
-        scene = self._scene
-        if scene is None or self._closed:
-            return -1
+    def set_target(self, pose: np.ndarray) -> None:
+        """Move the target to ``pose (4, 4)`` (gizmo and fields) and run the lesson's solve."""
         with self.lock:
-            self._seq += 1
-            seq = self._seq
-        req = SolveRequest.from_gizmo(scene.gizmo.wxyz, scene.gizmo.position, self.settings(), seq)
-        if fresh:
-            req = SolveRequest(req.target, req.settings, seq, req.t_request, fresh=True)
-        self.worker.submit("solve", req)
-        return seq
+            if self.lesson is None:
+                return
+            job = self.lesson.set_target(pose)
+            self._show_target(pose)
+        self._submit(job)
 
-    def set_target(self, pose: np.ndarray, solve: bool = True, sync: bool = True) -> int:
-        """Move the gizmo to ``pose (4, 4)``, the typed fields too (``sync``), and solve."""
-        scene = self._scene
-        if scene is None:
-            return -1
-        wxyz, pos = pose_parts(pose)
-        scene.gizmo.wxyz = wxyz
-        scene.gizmo.position = pos
-        if sync:
-            self._sync_fields(pose)
-        return self.request_solve() if solve else -1
+    def change(self, name: str, value: object) -> bool:
+        """Set a solver setting as the panel would (panel units); ``False`` if refused."""
+        return self._change(name, value)
 
-    def wait_drawn(self, position: np.ndarray, timeout: float = 30.0) -> Published | None:
-        """Block until a solve for a target at ``position`` (m) is drawn and nothing newer is
-        pending; ``None`` on timeout. What a test waits for after a drag from the page, whose
-        messages reach the server in their own time."""
+    def wait_idle(self, timeout: float = 60.0) -> bool:
+        """Block until no job is pending or running."""
+        return self.worker.wait_idle(timeout)
+
+    def wait_ready(self, timeout: float = 60.0) -> bool:
+        """Block until the robot is loaded and its first lesson solve drawn."""
         end = time.monotonic() + timeout
         while time.monotonic() < end:
-            done = self.published
-            last = done[-1] if done else None
-            if (
-                last is not None
-                and np.allclose(last.target[:3, 3], position, atol=1e-6)
-                and last.seq == self._seq
-                and self.worker.wait_idle(0.05)
-            ):
-                return last
-            time.sleep(0.02)
-        return None
+            lesson = self.lesson
+            if lesson is not None and lesson.views and self.worker.wait_idle(0.2):
+                return True
+            time.sleep(0.05)
+        return False
 
     def wait_published(self, seq: int, timeout: float = 30.0) -> Published | None:
-        """Block until request ``seq`` (or a newer one) is drawn; ``None`` on timeout."""
+        """Block until job ``seq`` (or a newer one) is drawn; ``None`` on timeout."""
         end = time.monotonic() + timeout
         with self._published_cond:
             while True:
@@ -242,57 +176,6 @@ class Session:
                     return None
                 self._published_cond.wait(left)
 
-    def wait_ready(self, timeout: float = 60.0) -> bool:
-        """Block until the robot is loaded and its first solve drawn."""
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if self._scene is not None and self._state.views and self.worker.wait_idle(0.2):
-                return True
-            time.sleep(0.05)
-        return False
-
-    def show_step(self, k: int) -> None:
-        """Draw trace row ``k`` of the selected method (robot, ghosts, skeleton, text, plot)."""
-        with self.lock:
-            scene = self._scene
-            views = self._state.views
-            method = self.settings().method
-            view = views.get(method) or next(iter(views.values()), None)
-            if scene is None or view is None:
-                return
-            k = view.clamp(k)
-            self._state.step = k
-            before = np.flatnonzero(view.attached[: k + 1])
-            attached = int(before[-1]) if before.size else -1
-            # While stepping, the real robot gives way to a translucent copy of the step's
-            # pose (in the stage's colour) so that the skeletons inside it stay visible; at
-            # the last step the solid robot shows the answer.
-            stepping = k < len(view) - 1
-            current = k if stepping else None
-            scene.main.update(view.q_at(k))
-            scene.main.show_moving(not stepping)
-            none = np.zeros(0, dtype=np.intp)
-            if self.ui_steps.ghosts.value:
-                rows = view.ghost_rows(k, int(self.ui_steps.count.value))
-                rows = rows[rows != (k if stepping else attached)]
-                skeleton = view.stage_rows(np.append(rows, k), k)
-                scene.ghosts.draw(view, rows, skeleton[skeleton != k], current)
-            else:
-                scene.ghosts.draw(view, none, none, current)
-            scene.step.draw(view, k, scene.home0)
-            # The other method's answer is overlaid at the last step only: stepping through
-            # the selected method's iterations is clearer without it.
-            scene.other.visible = len(self._state.solved) > 1 and k == len(view) - 1
-            self.ui_steps.text.content = view.describe(k)
-            data = error_series(views, (view.method, k))
-            x_max = max(float(data[0][-1]), 1.0)
-            if x_max != self._state.plot_x_max:
-                # uPlot's own x range went wrong after some updates in the browser; an
-                # explicit range per trace is robust (and the y range is fixed anyway).
-                self._state.plot_x_max = x_max
-                self.ui_result.plot.scales = panel.plot_scales(x_max)
-            self.ui_result.plot.data = data
-
     def close(self) -> None:
         """Stop the worker, the player and the demo (on disconnect)."""
         self._closed = True
@@ -302,132 +185,175 @@ class Session:
 
     # ------------------------------------------------------------------ callbacks
 
-    @contextmanager
-    def _quiet(self) -> Iterator[None]:
-        """Assignments inside do not trigger this session's callbacks (same thread)."""
-        self._local.quiet = getattr(self._local, "quiet", 0) + 1
-        try:
-            yield
-        finally:
-            self._local.quiet -= 1
-
-    def _is_quiet(self) -> bool:
-        return getattr(self._local, "quiet", 0) > 0
-
     def _wire(self) -> None:
-        s, t, st, c = self.ui_solver, self.ui_target, self.ui_steps, self.ui_circle
-
-        for handle in (
-            self.ui_setup.method,
-            self.ui_setup.compare,
-            s.start,
-            s.tol_mm,
-            s.tol_mrad,
-            s.max_iter,
-            s.limits,
-            s.orientation,
-            s.paper_only,
-        ):
-            handle.on_update(self._on_settings)
-        t.position.on_update(self._on_fields)
-        t.rpy.on_update(self._on_fields)
-        t.snap.on_click(self._on_snap)
-        t.presets.on_click(self._on_preset)
+        sv, st, tg = self.ui_solver, self.ui_steps, self.ui_target
+        fields = {
+            "tol_mm": sv.tol_mm,
+            "orientation_tol_deg": sv.orientation_tol_deg,
+            "max_iter": sv.max_iter,
+            "limits": sv.limits,
+            "orientation": sv.orientation,
+            "compare": self.ui_setup.compare,
+            "beyond": self.ui_setup.beyond,
+        }
+        self._fields = fields
+        for name, handle in fields.items():
+            handle.on_update(self._on_field(name))
+        methods = {METHOD_LABELS[m]: m for m in METHODS}
+        starts = {label: key for key, label in panel.START_LABELS.items()}
+        self.ui_setup.method.on_update(lambda e: self._change("method", methods[e.target.value]))
+        sv.start.on_update(lambda e: self._change("start", starts[e.target.value]))
+        tg.position.on_update(self._on_pose_fields)
+        tg.rpy.on_update(self._on_pose_fields)
+        tg.snap.on_click(self._on_snap)
+        for key, button in tg.presets.items():
+            button.on_click(self._on_preset(key))
         st.step.on_update(self._on_step)
-        st.buttons.on_click(self._on_step_button)
-        st.ghosts.on_update(self._on_ghosts)
-        st.count.on_update(self._on_ghosts)
+        st.prev.on_click(lambda _e: self._move_step(-1, stop=True))
+        st.next.on_click(lambda _e: self._move_step(1, stop=True))
+        st.play.on_click(lambda _e: self._set_playing(not self._playing))
+        st.ghosts.on_update(lambda _e: self._redraw())
+        st.count.on_update(lambda _e: self._redraw())
         self.ui_setup.robot.on_update(self._on_robot)
-        c.run.on_click(self._on_circle)
-        c.clear.on_click(self._on_clear_trails)
+        self.ui_circle.run.on_click(self._on_circle)
+        self.ui_circle.clear.on_click(self._on_clear_trails)
 
-    def _on_settings(self, _event: object) -> None:
-        if self._is_quiet():
-            return
-        self.request_solve()
+    def _on_field(self, name: str):
+        def callback(event: viser.GuiEvent) -> None:
+            self._change(name, event.target.value)
 
-    async def _on_gizmo(self, _event: object) -> None:
-        # On viser's event loop, in order: the fields follow, the worker gets the newest pose.
+        return callback
+
+    def _change(self, name: str, value: object) -> bool:
+        with self.lock:
+            lesson = self.lesson
+            if lesson is None:
+                return False
+            if self._reverting == name:
+                return True  # the field showing the kept value again, not a user's edit
+            was_compare = lesson.settings.compare
+            change = lesson.change(name, value)
+            note = self.ui_solver.messages.get(name)
+            if note is not None:
+                note.content = (
+                    "" if change.accepted else f"*{change.message}; kept the last value.*"
+                )
+                note.visible = not change.accepted
+            if not change.accepted and name in self._fields:
+                kept = display_value(lesson.settings, name)
+                self._show_setting(name, kept)
+            if change.accepted and lesson.settings.compare != was_compare:
+                self._frame_camera()
+        if change.job is not None:
+            self._submit(change.job)
+        return change.accepted
+
+    async def _on_gizmo(self, event: viser.TransformControlsEvent) -> None:
+        # On viser's event loop, in order: start, updates, end.
         self._circle = None
-        scene = self._scene
-        if scene is not None:
-            self._sync_fields(pose_matrix(scene.gizmo.wxyz, scene.gizmo.position))
-        self.request_solve()
+        with self.lock:
+            lesson, scene = self.lesson, self._scene
+            if lesson is None or scene is None or event.target is not scene.gizmo:
+                return
+            if event.phase == "start":
+                lesson.gesture_start()
+                self._draw()
+                return
+            try:
+                pose = lesson.check_pose(scene.gizmo.wxyz, scene.gizmo.position)
+            except BadPose as exc:
+                log.warning("dqfabrik app: gizmo update refused: %s", exc)
+                pose = None
+                wxyz, pos = pose_parts(lesson.target)
+                scene.gizmo.wxyz, scene.gizmo.position = wxyz, pos
+            if event.phase == "end":
+                job = lesson.gesture_end(pose)
+                if pose is not None:  # every tab's gizmo shows the released pose
+                    scene.gizmo.wxyz, scene.gizmo.position = pose_parts(pose)
+            elif pose is not None:
+                job = lesson.gesture_update(pose)
+            else:
+                return
+            if pose is not None:
+                self._sync_fields(pose)
+        if job is not None:
+            self._submit(job)
+        else:
+            self._redraw()
 
-    def _on_fields(self, event: viser.GuiEvent) -> None:
-        scene = self._scene
-        if self._is_quiet() or scene is None or event.client is None:
-            return  # set by the server itself
-        shown = self._shown_position if event.target is self.ui_target.position else self._shown_rpy
-        if any(np.allclose(event.target.value, v, atol=1e-9) for v in shown):
+    def _on_pose_fields(self, event: viser.GuiEvent) -> None:
+        if event.client is None:
+            return  # the server's own write
+        value = tuple(float(v) for v in event.target.value)
+        if any(np.allclose(value, v, atol=1e-9) for v in self._shown):
             return  # the page echoing a value the server showed, not an edit
-        pose = pose_matrix(rpy_to_wxyz(self.ui_target.rpy.value), self.ui_target.position.value)
-        current = pose_matrix(scene.gizmo.wxyz, scene.gizmo.position)
-        if np.allclose(pose, current, atol=1e-5):
-            return  # the fields were only following the gizmo
+        tg = self.ui_target
+        with self.lock:
+            lesson = self.lesson
+            if lesson is None:
+                return
+            try:
+                pose = lesson.check_pose(rpy_to_wxyz(tg.rpy.value), tg.position.value)
+            except (BadPose, ValueError) as exc:
+                tg.message.content = f"*Target refused: {exc}.*"
+                tg.message.visible = True
+                return
+            tg.message.visible = False
+            if np.allclose(pose, lesson.target, atol=1e-5):
+                return
         self._circle = None
-        self.set_target(pose, sync=False)  # the fields are the source
+        self.set_target(pose)
 
     def _on_snap(self, _event: object) -> None:
-        scene = self._scene
-        if scene is None:
-            return
+        with self.lock:
+            if self.lesson is None:
+                return
+            pose = self.lesson.chain.fk(self.lesson.arm_q)
         self._circle = None
-        self.set_target(scene.robot.chain.fk(scene.main.q))
+        self.set_target(pose)
 
-    def _on_preset(self, event: viser.GuiEvent) -> None:
-        scene = self._scene
-        if scene is None:
-            return
-        name = {"Near base": "near", "Far": "far", "Unreachable": "unreachable"}[event.target.value]
-        self._circle = None
-        self.set_target(scene.presets[name])
+    def _on_preset(self, key: str):
+        def callback(_event: object) -> None:
+            lesson = self.lesson
+            if lesson is not None:
+                self._circle = None
+                self.set_target(lesson.presets[key])
 
-    def _on_step(self, _event: object) -> None:
-        if self._is_quiet():
-            return
-        self.show_step(int(self.ui_steps.step.value))
+        return callback
 
-    def _on_ghosts(self, _event: object) -> None:
-        if self._is_quiet():
-            return
-        self.show_step(self._state.step)
+    def _on_step(self, event: viser.GuiEvent) -> None:
+        with self.lock:
+            lesson = self.lesson
+            if lesson is None or int(event.target.value) == lesson.step:
+                return  # the server moved the slider itself
+            lesson.set_step(int(event.target.value))
+            self._draw()
 
-    def _on_step_button(self, event: viser.GuiEvent) -> None:
-        value = event.target.value
-        if value in ("Play", "Pause"):
-            self._set_playing(not self._playing)
-        else:
+    def _move_step(self, delta: int, stop: bool = False) -> bool:
+        if stop:
             self._set_playing(False)
-            self._move_step(-1 if value.startswith("◀") else 1)
-
-    def _move_step(self, delta: int) -> bool:
-        view = self._primary_view()
-        if view is None:
-            return False
-        k = view.clamp(self._state.step + delta)
-        if k == self._state.step:
-            return False
-        with self._quiet():
-            self.ui_steps.step.value = k
-        self.show_step(k)
-        return True
+        with self.lock:
+            lesson = self.lesson
+            if lesson is None or lesson.dragging:
+                return False
+            before = lesson.step
+            if lesson.set_step(before + delta) == before:
+                return False
+            self._draw()
+            return True
 
     def _set_playing(self, playing: bool) -> None:
+        was = self._playing
         self._playing = playing
-        self.ui_steps.buttons.options = (
-            panel.STEP_BUTTONS[0],
-            "Pause" if playing else "Play",
-            panel.STEP_BUTTONS[2],
-        )
-        if playing and (self._player is None or not self._player.is_alive()):
-            view = self._primary_view()
-            if view is not None and self._state.step >= len(view) - 1:
-                with self._quiet():
-                    self.ui_steps.step.value = 0
-                self.show_step(0)
-            self._player = threading.Thread(target=self._play, daemon=True)
-            self._player.start()
+        self.ui_steps.play.label = "Pause" if playing else "Play"
+        self.ui_steps.play.icon = viser.Icon.PLAYER_PAUSE if playing else viser.Icon.PLAYER_PLAY
+        if playing and not was:
+            with self.lock:
+                lesson = self.lesson
+                if lesson is not None and lesson.step >= lesson.last_step():
+                    lesson.set_step(0)
+                    self._draw()
+            threading.Thread(target=self._play, daemon=True).start()
 
     def _play(self) -> None:
         while self._playing and not self._closed:
@@ -437,44 +363,70 @@ class Session:
         if self._playing:
             self._set_playing(False)
 
-    def _on_robot(self, _event: object) -> None:
-        if self._is_quiet():
+    def _on_robot(self, event: viser.GuiEvent) -> None:
+        spec = self.specs.get(event.target.value)
+        robot = self.robot
+        if spec is None or (robot is not None and robot.spec == spec):
             return
-        spec = self.specs[self.ui_setup.robot.value]
         self._circle = None
         self.worker.submit("robot", spec)
 
     def _on_circle(self, _event: object) -> None:
-        scene = self._scene
-        if scene is None:
-            return
         if self._circle is not None:
             self._circle = None
             self.ui_circle.run.label = "Run circle"
             return
-        step = 10.0 if self.ui_circle.spacing.value.startswith("10") else 30.0
-        start = pose_matrix(scene.gizmo.wxyz, scene.gizmo.position)
-        targets = circle_targets(start, float(self.ui_circle.radius.value), step)
         self._circle_runs += 1
-        self._circle = _Circle(self._circle_runs, targets)
-        with self.lock:
-            scene.trails.clear()
-            scene.trails.set_targets(targets[:, :3, 3])
+        self._circle = self._circle_runs
         self.ui_circle.run.label = "Stop circle"
-        with self._quiet():
-            self.ui_setup.compare.value = True
-        self.worker.submit("circle", self._circle.run)
+        self.worker.submit("circle", self._circle)
 
     def _on_clear_trails(self, _event: object) -> None:
         with self.lock:
             if self._scene is not None:
                 self._scene.trails.clear()
 
-    def _primary_view(self) -> TraceView | None:
-        views = self._state.views
-        return views.get(self.settings().method) or next(iter(views.values()), None)
-
     # --------------------------------------------------------------------- worker jobs
+
+    def _submit(self, job: Job) -> None:
+        if self._closed:
+            return
+        if job.kind == "lesson":
+            self.worker.discard("follow")  # superseded
+        self.worker.submit(job.kind, job)
+
+    def _run(self, job: Job) -> None:
+        """Worker job: solve ``job`` and draw the answer if the lesson takes it."""
+        lesson = self.lesson
+        if lesson is None:
+            return
+        chain = lesson.chain
+        solved = run_job(chain, job)
+        t0 = time.perf_counter()
+        with self.lock:
+            if self.lesson is not lesson or lesson.chain is not chain:
+                return
+            if not lesson.accept(job, solved):
+                return
+            self._draw()
+        t1 = time.perf_counter()
+        self._record(job, solved, t0, t1)
+
+    def _record(self, job: Job, solved: dict, t0: float, t1: float) -> None:
+        record = Published(
+            seq=job.seq,
+            kind=job.kind,
+            t_request=job.t_request,
+            t_done=t1,
+            solve_ms={m: s.ms for m, s in solved.items()},
+            iterations={m: s.result.iterations for m, s in solved.items()},
+            draw_ms=(t1 - t0) * 1e3,
+            target=job.target,
+        )
+        with self._published_cond:
+            self._published.append(record)
+            del self._published[:-500]
+            self._published_cond.notify_all()
 
     def _load(self, spec: RobotSpec) -> None:
         """Worker job: show ``spec``'s robot (replacing the current one) and solve once."""
@@ -485,170 +437,278 @@ class Session:
             self._circle = None
             if self._scene is not None:
                 self._scene.remove()
-            self._state = _State()
-            size = robot.size
-            env = add_environment(target, robot)
-            main = RobotLayer(target, robot, "/robot")
-            rgb = METHOD_COLORS["ccd"]
-            other = RobotLayer(
-                target, robot, "/compare", color=(rgb[0] / 255, rgb[1] / 255, rgb[2] / 255, 0.35)
-            )
+            if self.lesson is None:
+                self.lesson = Lesson(robot.chain, self._settings)
+                job = self.lesson.rerun()
+            else:
+                job = self.lesson.set_robot(robot.chain)
+            lesson = self.lesson
+            offset = self._compare_offset(robot)
+            main = ArmLayers(target, robot, lesson.settings.methods()[0])
+            other = ArmLayers(target, robot, "ccd", "/compare", offset)
             other.visible = False
-            ghosts = GhostLayer(target, robot)
-            step = StepLayer(target, robot)
-            trails = TrailLayer(target, robot)
-            marks = presets(robot.chain)
-            wxyz, pos = pose_parts(marks["mid"])
+            env = add_environment(target, robot)
+            wxyz, pos = pose_parts(lesson.target)
+            planar = lesson.planar
             gizmo = target.scene.add_transform_controls(
-                "/target", scale=0.22 * size, line_width=3.0, wxyz=wxyz, position=pos
+                "/target",
+                scale=0.22 * robot.size,
+                line_width=3.0,
+                wxyz=wxyz,
+                position=pos,
+                active_axes=(True, True, True) if planar is None else _plane_axes(planar),
+                disable_rotations=planar is not None,
             )
             gizmo.on_update(self._on_gizmo)
-            self._sync_fields(marks["mid"])
             self._scene = _Scene(
                 robot=robot,
                 env=env,
                 main=main,
                 other=other,
-                ghosts=ghosts,
-                step=step,
-                trails=trails,
+                reach=ReachLayer(target, robot),
+                trails=TrailLayer(target, robot),
                 gizmo=gizmo,
-                presets=marks,
-                runner=Runner(robot.chain),
-                home0=dq.translation(robot.chain.offsets[0]),
+                offset=offset,
             )
+            self._sync_fields(lesson.target)
+            self._sync_settings()
             chain = robot.chain
             self.ui_setup.info.content = (
                 f"{chain.dof} joints, reach {chain.reach:.2f} m, base `{chain.base_link}`, "
                 f"tip `{chain.tip_link}`."
+                + (
+                    " A planar arm: the target moves in its plane, positions only."
+                    if planar is not None
+                    else ""
+                )
             )
             if self.ui_setup.robot.value != spec.label:
-                with self._quiet():
-                    self.ui_setup.robot.value = spec.label
-            with self._quiet():
-                self.ui_circle.radius.value = round(0.15 * chain.reach, 3)
-            self._set_camera(robot, list(marks.values())[:3])
-        self.request_solve(fresh=True)
-
-    def _set_camera(self, robot: Robot, targets: list[np.ndarray]) -> None:
-        position, look_at = camera_pose(robot, targets)
-        if isinstance(self.target, viser.ViserServer):
-            self.target.initial_camera.position = tuple(position)
-            self.target.initial_camera.look_at = tuple(look_at)
-        else:
-            camera = self.target.camera
-            deadline = time.monotonic() + 5.0  # the client reports its camera soon after connecting
-            while camera._state.update_timestamp == 0.0 and time.monotonic() < deadline:
-                time.sleep(0.05)
-            camera.up_direction = (0.0, 0.0, 1.0)
-            camera.position = tuple(position)
-            camera.look_at = tuple(look_at)
-
-    def _solve(self, req: SolveRequest) -> None:
-        """Worker job: solve ``req`` and draw the answer."""
-        scene = self._scene
-        if scene is None:
-            return
-        solved = scene.runner.solve(req)
-        self._publish(req, scene, solved)
+                self.ui_setup.robot.value = spec.label  # _on_robot sees the same robot
+            self._frame_camera()
+            self._draw()
+        self._submit(job)
 
     def _circle_step(self, run: int) -> None:
-        """Worker job: solve the demo's next circle point with both methods, extend the trails."""
-        circle, scene = self._circle, self._scene
-        if circle is None or circle.run != run or scene is None:
-            return
-        target = circle.targets[circle.index]
-        wxyz, pos = pose_parts(target)
-        scene.gizmo.wxyz = wxyz
-        scene.gizmo.position = pos
+        """Worker job: the circle demo, point by point, both methods, with trails."""
         with self.lock:
-            self._seq += 1
-            seq = self._seq
-        settings = Settings(**{**self.settings().__dict__, "compare": True, "continuity": True})
-        req = SolveRequest(target, settings, seq, time.perf_counter())
-        self._sync_fields(target)  # the demo moves the target itself
-        solved = scene.runner.solve(req)
-        views = self._publish(req, scene, solved)
+            lesson, scene = self.lesson, self._scene
+            if lesson is None or scene is None or self._circle != run:
+                return
+            chain = lesson.chain
+            step = panel.SPACINGS[self.ui_circle.spacing.value]
+            targets = circle_targets(chain, lesson.target[:3, :3], step)
+            scene.trails.clear()
+            scene.trails.set_targets(targets[:, :3, 3])
+            q = {m: lesson.arm_q.copy() for m in METHODS}
+            settings = lesson.settings
+            tips = chain.fk(lesson.arm_q)[:3, 3]
+            for m in METHODS:
+                scene.trails.extend(m, tips[None])
+        totals = {m: 0 for m in METHODS}
+        for i, pose in enumerate(targets):
+            if self._circle != run or self._closed:
+                break
+            answers = {}
+            for m in METHODS:
+                res = _circle_solve(chain, pose[:3, 3], m, q[m], settings)
+                q[m] = res.q
+                totals[m] += res.iterations
+                answers[m] = res
+            with self.lock:
+                if self.lesson is not lesson or self._scene is not scene:
+                    return
+                for m, res in answers.items():
+                    tr = res.trace
+                    rows = ~np.isnan(tr.q).any(axis=1)
+                    scene.trails.extend(m, chain.fk(tr.q[rows])[:, :3, 3])
+                scene.main.robot.update(q[lesson.settings.methods()[0]])
+                wxyz, pos = pose_parts(pose)
+                scene.gizmo.wxyz, scene.gizmo.position = wxyz, pos
+                self.ui_circle.status.content = (
+                    f"Point {i + 1}/{len(targets)}: "
+                    + ", ".join(
+                        f"{METHOD_LABELS[m]} {answers[m].iterations} it "
+                        f"({answers[m].position_error * 1e3:.1f} mm)"
+                        for m in METHODS
+                    )
+                    + " — mean so far: "
+                    + ", ".join(f"{METHOD_LABELS[m]} {totals[m] / (i + 1):.2f}" for m in METHODS)
+                )
+            time.sleep(CIRCLE_PAUSE)
         with self.lock:
-            for method, view in views.items():
-                scene.trails.extend(method, tip_path(view))
-        circle.index += 1
-        done = circle.index >= len(circle.targets)
-        self.ui_circle.status.content = f"Point {circle.index}/{len(circle.targets)}: " + ", ".join(
-            f"{m.upper()} {s.result.iterations} it, {s.result.position_error * 1e3:.1f} mm"
-            for m, s in solved.items()
-        )
-        if done:
-            self._circle = None
+            if self._circle == run:
+                self._circle = None
             self.ui_circle.run.label = "Run circle"
+
+    # ------------------------------------------------------------------------ drawing
+
+    def _redraw(self) -> None:
+        with self.lock:
+            self._draw()
+
+    def _draw(self) -> None:
+        """Draw the lesson's display (caller holds the lock)."""
+        lesson, scene = self.lesson, self._scene
+        if lesson is None or scene is None:
             return
-        time.sleep(CIRCLE_PAUSE)
-        if self._circle is circle and not self.worker.pending("solve"):
-            self.worker.submit("circle", run)
+        d = lesson.display()
+        methods = lesson.settings.methods()
+        with self.target.atomic():
+            scene.main.set_method(methods[0])
+            comparing = len(methods) > 1
+            scene.other.visible = comparing
+            scene.main.label.visible = comparing
+            scene.other.label.visible = comparing
+            scene.other.show_target(lesson.target if comparing else None)
+            self.ui_steps.text.content = panel.step_html(d.text)
+            if d.following:
+                for layers in (scene.main, scene.other):
+                    layers.robot.update(lesson.arm_q)
+                    layers.robot.show_moving(True)
+                    layers.ghosts.hide()
+                    layers.step.hide()
+                scene.reach.visible = False
+                return
+            home = scene.robot.chain.offsets[0]
+            pairs = [(scene.main, methods[0])] + ([(scene.other, methods[1])] if comparing else [])
+            stepping = d.step < d.last_step
+            for layers, m in pairs:
+                view, k = d.views[m], d.rows[m]
+                layers.robot.update(d.q[m])
+                layers.robot.show_moving(not stepping)
+                if self.ui_steps.ghosts.value:
+                    rows = view.ghost_rows(k, int(self.ui_steps.count.value))
+                    attached = np.flatnonzero(view.attached[: k + 1])
+                    rows = rows[
+                        rows != (k if stepping else (attached[-1] if attached.size else -1))
+                    ]
+                    skeleton = view.stage_rows(np.append(rows, k), k)
+                    layers.ghosts.draw(view, rows, skeleton[skeleton != k], k if stepping else None)
+                else:
+                    none = np.zeros(0, dtype=np.intp)
+                    layers.ghosts.draw(view, none, none, k if stepping else None)
+                layers.step.draw(view, k, _translation(home))
+            scene.reach.visible = d.out_of_reach
+            if self.ui_steps.step.max != max(d.last_step, 1):
+                self.ui_steps.step.max = max(d.last_step, 1)
+            if self.ui_steps.step.value != d.step:
+                self.ui_steps.step.value = d.step  # _on_step sees the lesson's own step
+            self.ui_result.readout.content = readout_html(
+                lesson.solved, lesson.chain, lesson.settings.orientation
+            )
+            self.ui_lesson.status.content = _status(d)
+            self._draw_plot(d)
+
+    def _draw_plot(self, d: Display) -> None:
+        plot, data = self.ui_result.plot, d.plot
+        if data is None:
+            return
+        if data.labels != self._plot_labels or plot.bands != data.bands:
+            self._plot_labels = data.labels
+            # Series and data change together in one message batch (the caller is atomic).
+            plot.series = data.series
+            plot.bands = data.bands
+        plot.scales = panel.plot_scales(data.x_max)
+        plot.data = data.columns
+
+    # ----------------------------------------------------------------------- helpers
+
+    def _show_target(self, pose: np.ndarray) -> None:
+        scene = self._scene
+        if scene is not None:
+            wxyz, pos = pose_parts(pose)
+            scene.gizmo.wxyz, scene.gizmo.position = wxyz, pos
+        self._sync_fields(pose)
 
     def _sync_fields(self, pose: np.ndarray) -> None:
         wxyz, pos = pose_parts(pose)
         position = tuple(float(v) for v in np.round(pos, 4))
         rpy = tuple(float(v) for v in np.round(wxyz_to_rpy(wxyz), 2))
-        self._shown_position.append(position)
-        self._shown_rpy.append(rpy)
-        with self._quiet():
-            self.ui_target.position.value = position
-            self.ui_target.rpy.value = rpy
+        self._shown.append(position)
+        self._shown.append(rpy)
+        self.ui_target.position.value = position
+        self.ui_target.rpy.value = rpy
 
-    def _publish(
-        self, req: SolveRequest, scene: _Scene, solved: dict[str, Solved]
-    ) -> dict[str, TraceView]:
-        t0 = time.perf_counter()
-        chain = scene.robot.chain
-        label = (
-            "the previous solution"
-            if req.settings.continuity and not req.fresh and self._state.solved
-            else "the initial pose"
-        )
-        views = {
-            m: TraceView.build(chain, _upto_answer(s.result.trace), m, req.settings, label)
-            for m, s in solved.items()
-        }
-        with self.lock:
-            if self._scene is not scene:
-                return views  # the robot changed meanwhile
-            self._state.solved = solved
-            self._state.views = views
-            primary = views[req.settings.methods()[0]]
-            last = len(primary) - 1
-            with self.target.atomic():
-                with self._quiet():
-                    self.ui_steps.step.max = max(last, 1)
-                    self.ui_steps.step.value = last
-                secondary = [m for m in solved if m != primary.method]
-                if secondary:
-                    scene.other.update(solved[secondary[0]].result.q)
-                self.ui_result.readout.content = readout_markdown(solved, chain)
-                self.show_step(last)
-        t1 = time.perf_counter()
-        record = Published(
-            seq=req.seq,
-            t_request=req.t_request,
-            t_done=t1,
-            solve_ms={m: s.ms for m, s in solved.items()},
-            iterations={m: s.result.iterations for m, s in solved.items()},
-            draw_ms=(t1 - t0) * 1e3,
-            target=req.target,
-        )
-        with self._published_cond:
-            self._published.append(record)
-            del self._published[:-500]
-            self._published_cond.notify_all()
-        return views
+    def _sync_settings(self) -> None:
+        """The panel shows the lesson's settings (a planar arm turns orientation off)."""
+        for name in self._fields:
+            self._show_setting(name, display_value(self.lesson.settings, name))
+
+    def _show_setting(self, name: str, value: object) -> None:
+        """Write ``value`` into setting ``name``'s widget; its callback (which fires at once,
+        in this thread) knows it is the server's write, not a user's edit."""
+        handle = self._fields[name]
+        if handle.value == value:
+            return
+        self._reverting = name
+        try:
+            handle.value = value
+        finally:
+            self._reverting = None
+
+    def _compare_offset(self, robot: Robot) -> np.ndarray:
+        view = np.array([0.56, -0.66, 0.0])
+        right = np.cross(-view, [0.0, 0.0, 1.0])
+        return COMPARE_GAP * robot.size * right / np.linalg.norm(right)
+
+    def _frame_camera(self) -> None:
+        scene, lesson = self._scene, self.lesson
+        if scene is None or lesson is None:
+            return
+        targets = [lesson.presets[k] for k in ("near", "mid", "far")]
+        if lesson.settings.compare:
+            shifted = [t.copy() for t in targets]
+            for t in shifted:
+                t[:3, 3] += scene.offset
+            targets += shifted
+        position, look_at = camera_pose(scene.robot, targets, top=lesson.planar is not None)
+        if isinstance(self.target, viser.ViserServer):
+            self.target.initial_camera.position = tuple(position)
+            self.target.initial_camera.look_at = tuple(look_at)
+            return
+        camera = self.target.camera
+        deadline = time.monotonic() + 5.0  # the client reports its camera soon after connecting
+        while camera._state.update_timestamp == 0.0 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        camera.up_direction = (0.0, 0.0, 1.0)
+        camera.position = tuple(position)
+        camera.look_at = tuple(look_at)
 
 
-def _upto_answer(trace):
-    """The trace's rows up to its answer (interim: the lesson controller shows every attempt)."""
-    import dataclasses
+def _worker(session: Session):
+    from .worker import LatestWorker
 
-    n = trace.answer + 1
-    cut = {
-        f.name: getattr(trace, f.name)[:n] for f in dataclasses.fields(trace) if f.name != "answer"
-    }
-    return dataclasses.replace(trace, **cut)
+    return LatestWorker(
+        {
+            "robot": session._load,
+            "lesson": session._run,
+            "follow": session._run,
+            "circle": session._circle_step,
+        },
+        name=f"dqfabrik-session-{id(session):x}",
+    )
+
+
+def _translation(dq8: np.ndarray) -> np.ndarray:
+    from dqfabrik import dq
+
+    return dq.translation(dq8)
+
+
+def _plane_axes(normal: np.ndarray) -> tuple[bool, bool, bool]:
+    """The gizmo's translation axes for a planar arm whose joints turn about ``normal``."""
+    return tuple(bool(abs(c) < 0.5) for c in normal)  # type: ignore[return-value]
+
+
+def _status(d: Display) -> str:
+    """Why a target was not met, per method (empty when every method met it)."""
+    lines = [f"**{METHOD_LABELS[m]}:** {r}" for m, r in d.reasons.items() if r]
+    return "\n\n".join(lines)
+
+
+def _circle_solve(chain, position: np.ndarray, method: str, q0: np.ndarray, settings: Settings):
+    import dqfabrik
+
+    kw = settings.solve_kwargs()
+    kw["orientation"] = False
+    return dqfabrik.solve(chain, position, method=method, q0=q0, trace=True, **kw)

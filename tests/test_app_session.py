@@ -1,4 +1,8 @@
-"""A session on a live viser server, driven through the server's own message path (no browser)."""
+"""A session on a live viser server, driven through the server's own message path (no browser).
+
+Gestures arrive as the browser sends them (drag start, updates, drag end), through viser's
+incoming-message dispatch; the tests then look at what the panel and scene hold.
+"""
 
 from __future__ import annotations
 
@@ -10,9 +14,9 @@ import numpy as np
 import pytest
 import viser
 
-from app.latency import drag
+from app.latency import drag, grab, release
+from app.poses import pose_parts, rpy_to_wxyz
 from app.robot import shipped_specs, spec_from_arg
-from app.runner import pose_parts, rpy_to_wxyz
 from app.session import Session
 
 
@@ -29,55 +33,95 @@ def app():
 
 def _settle(session: Session) -> None:
     time.sleep(0.05)
-    assert session.worker.wait_idle(60)
+    assert session.wait_idle(60)
+
+
+def _gesture(server, session: Session, to: np.ndarray, moves: int = 6) -> None:
+    """A drag gesture from the target to ``to (4, 4)``, as the page sends it, then a settle."""
+    a = session.lesson.target
+    grab(server)
+    for t in np.linspace(0, 1, moves + 1)[1:]:
+        pose = to.copy()
+        pose[:3, 3] = (1 - t) * a[:3, 3] + t * to[:3, 3]
+        wxyz, pos = pose_parts(pose)
+        drag(server, wxyz, pos)
+        time.sleep(0.01)
+    release(server)
+    _settle(session)
 
 
 def test_first_solve_is_drawn(app):
     """On start the default robot solves toward the mid preset and the panel shows it."""
     _, s = app
     assert s.robot.spec.label == "puma560"
-    assert "fabrik" in s.views and s.published
-    assert "| FABRIK |" in s.ui_result.readout.content
-    assert s.ui_steps.step.value == len(s.views["fabrik"]) - 1
+    assert "fabrik" in s.lesson.views and s.published
+    assert "FABRIK" in s.ui_result.readout.content
+    assert s.ui_steps.step.value == s.lesson.last_step()
     assert "Step" in s.ui_steps.text.content
+    assert "Drag the gizmo" in s.ui_lesson.instructions.content
 
 
-def test_drag_message_solves_for_the_new_pose(app):
-    """A gizmo message moves the target; the solve for it is drawn; fields follow the gizmo."""
+def test_gesture_leaves_a_convergence_on_screen(app):
+    """After a whole gesture the panel shows the release's trace: iterations > 0, the slider
+    over its steps, the step text at its end, the plot up to its last iteration."""
     server, s = app
-    wxyz, pos = pose_parts(s._scene.presets["far"])
-    before = len(s.published)
-    drag(server, wxyz, pos)
-    pub = s.wait_published(s._seq, 60)
-    assert pub is not None and len(s.published) > before
-    np.testing.assert_allclose(s.gizmo.position, pos)
-    np.testing.assert_allclose(s.ui_target.position.value, np.round(pos, 4), atol=1e-4)
-    res = s.solved["fabrik"].result
-    if res.converged:
-        np.testing.assert_allclose(s.robot.chain.fk(res.q)[:3, 3], pos, atol=2e-3)
-    x, fpos = s.ui_result.plot.data[0], s.ui_result.plot.data[1]
-    assert len(x) == len(fpos) and np.nanmin(fpos) >= -6
+    s.set_target(s.lesson.presets["mid"])
+    _settle(s)
+    grabbed = s.lesson.arm_q.copy()
+    _gesture(server, s, s.lesson.presets["far"])
+    res = s.lesson.solved["fabrik"].result
+    assert res.iterations > 0
+    np.testing.assert_allclose(s.lesson.solved["fabrik"].q0, grabbed)
+    assert (
+        s.ui_steps.step.max == s.lesson.last_step()
+        and s.ui_steps.step.value == s.lesson.last_step()
+    )
+    assert f"iteration {res.iterations}" in s.ui_steps.text.content
+    assert s.ui_result.plot.data[0][-1] == res.iterations
+    kinds = [p.kind for p in s.published[-8:]]
+    assert "follow" in kinds and kinds[-1] == "lesson"
+    np.testing.assert_allclose(s.gizmo.position, s.lesson.presets["far"][:3, 3], atol=1e-6)
 
 
 def test_burst_of_drags_newest_wins(app):
-    """30 drags in a burst give fewer solves than drags, and the last drawn one is the newest."""
+    """30 moves in a burst give fewer solves than moves; the release solves the last one."""
     server, s = app
-    wxyz, p0 = pose_parts(s._scene.presets["mid"])
-    start = s.worker.ran["solve"]
+    wxyz, p0 = pose_parts(s.lesson.presets["mid"])
+    start = s.worker.ran["follow"]
     path = [p0 + [0.004 * i, 0.0, 0.0] for i in range(30)]
+    grab(server)
     for p in path:
         drag(server, wxyz, p)
+    release(server)
     _settle(s)
-    ran = s.worker.ran["solve"] - start
-    assert 1 <= ran < 30
+    ran = s.worker.ran["follow"] - start
+    assert ran < 30
+    np.testing.assert_allclose(s.lesson.target[:3, 3], path[-1], atol=1e-9)
     np.testing.assert_allclose(s.ui_target.position.value, np.round(path[-1], 4), atol=1e-4)
+
+
+def test_bad_gizmo_messages_are_dropped(app):
+    """A gizmo update with NaN or a far position changes nothing; the gizmo goes back."""
+    server, s = app
+    _settle(s)
+    before = s.lesson.target.copy()
+    n = len(s.published)
+    drag(server, (1.0, 0.0, 0.0, 0.0), (float("nan"), 0.0, 0.5))
+    drag(server, (1.0, 0.0, 0.0, 0.0), (1e9, 0.0, 0.5))
+    drag(server, (0.0, 0.0, 0.0, 0.0), (0.3, 0.0, 0.5))
+    _settle(s)
+    np.testing.assert_allclose(s.lesson.target, before)
+    assert len(s.published) == n
+    assert np.all(np.isfinite(s.gizmo.position))
+    np.testing.assert_allclose(s.gizmo.position, before[:3, 3], atol=1e-9)
+    assert np.all(np.isfinite(s.ui_target.position.value))
 
 
 def _typed(s: Session, handle, value) -> None:
     """A user's edit of a field: the value lands, then the callback runs with the client set
     (what viser does for a browser's update; a server-side assignment has ``client=None``)."""
     handle.value = value
-    s._on_fields(SimpleNamespace(client="a browser tab", target=handle))
+    s._on_pose_fields(SimpleNamespace(client="a browser tab", target=handle))
 
 
 def test_typed_fields_move_the_gizmo(app):
@@ -94,86 +138,123 @@ def test_typed_fields_move_the_gizmo(app):
 
 def test_field_echoes_do_not_move_the_target(app):
     """The page sending back a value the server showed (even an older one) is no edit."""
-    server, s = app
-    first, second = s._scene.presets["near"], s._scene.presets["far"]
+    _, s = app
+    first, second = s.lesson.presets["near"], s.lesson.presets["far"]
     s.set_target(first)
     _settle(s)
     echo = s.ui_target.position.value
     s.set_target(second)
     _settle(s)
-    seq = s._seq
+    n = len(s.published)
     _typed(s, s.ui_target.position, echo)  # a late echo of the first pose's field value
     _settle(s)
-    assert s._seq == seq
+    assert len(s.published) == n
     np.testing.assert_allclose(s.gizmo.position, pose_parts(second)[1], atol=1e-9)
 
 
-def test_presets_and_snap(app):
-    """Presets move the target there; snap puts it on the end effector."""
+def test_bad_setting_values_get_a_message_and_are_undone(app):
+    """A negative tolerance is refused next to its field, and the field shows the kept value."""
     _, s = app
-    s.set_target(s._scene.presets["unreachable"])
     _settle(s)
-    assert not s.solved["fabrik"].result.converged
-    assert "**no**" in s.ui_result.readout.content
+    tol = s.lesson.settings.tol
+    s.ui_solver.tol_mm.value = -5.0
+    _settle(s)
+    note = s.ui_solver.messages["tol_mm"]
+    assert note.visible and "between" in note.content
+    assert s.lesson.settings.tol == tol and s.ui_solver.tol_mm.value == pytest.approx(tol * 1e3)
+    s.ui_solver.max_iter.value = 0
+    _settle(s)
+    assert s.ui_solver.messages["max_iter"].visible and s.lesson.settings.max_iter == 200
+    s.ui_solver.tol_mm.value = 2.0
+    _settle(s)
+    assert not note.visible and s.lesson.settings.tol == pytest.approx(2e-3)
+    s.ui_solver.tol_mm.value = 1.0
+    _settle(s)
+
+
+def test_presets_snap_and_reason(app):
+    """The unreachable preset says why (with the reach sphere); snap puts the target on the
+    end effector."""
+    _, s = app
+    s.set_target(s.lesson.presets["unreachable"])
+    _settle(s)
+    assert not s.lesson.solved["fabrik"].result.converged
+    assert "<b>no</b>" in s.ui_result.readout.content
+    assert "Out of reach" in s.ui_lesson.status.content and s._scene.reach.visible
     s._on_snap(None)
     _settle(s)
-    np.testing.assert_allclose(
-        s.gizmo.position, s.robot.chain.fk(s._scene.main.q)[:3, 3], atol=1e-9
-    )
+    np.testing.assert_allclose(s.gizmo.position, s.robot.chain.fk(s.lesson.arm_q)[:3, 3], atol=1e-9)
+    assert not s._scene.reach.visible
 
 
-def test_settings_compare_and_paper_only(app):
-    """Compare solves both methods and shows the overlay; paper-only drops refine."""
-    _, s = app
-    s.ui_solver.start.value = "initial pose (paper)"
+def test_compare_side_by_side_from_one_start(app):
+    """Compare: both methods from the same start, the CCD arm beside FABRIK's with a copy of
+    the target, a readout column and curves for each, an iteration per step."""
+    server, s = app
+    s.set_target(s.lesson.presets["mid"])
+    _settle(s)
     s.ui_setup.compare.value = True
     _settle(s)
-    s.set_target(s._scene.presets["far"])
-    _settle(s)
-    assert set(s.solved) == {"fabrik", "ccd"} and s._scene.other.visible
-    assert "| FABRIK | CCD |" in s.ui_result.readout.content
-    data = s.ui_result.plot.data
-    assert not np.isnan(data[1]).all() and not np.isnan(data[3]).all()
-    s.ui_solver.paper_only.value = True
-    _settle(s)
-    stages = set(s.views["fabrik"].stage.tolist())
-    assert "refine" not in stages and "orientation" in stages
-    s.ui_solver.paper_only.value = False
+    _gesture(server, s, s.lesson.presets["far"])
+    assert set(s.lesson.solved) == {"fabrik", "ccd"}
+    q0 = {m: v.q0 for m, v in s.lesson.solved.items()}
+    np.testing.assert_allclose(q0["fabrik"], q0["ccd"])
+    assert s._scene.other.visible and s._scene.other.target.visible
+    assert np.linalg.norm(s._scene.other.root.position) > s.robot.chain.reach
+    readout = s.ui_result.readout.content
+    assert readout.index("FABRIK") < readout.index("CCD")
+    labels = [x["label"] for x in s.ui_result.plot.series]
+    assert "FABRIK position (mm)" in labels and "CCD position (mm)" in labels
+    s.ui_steps.step.value = 1
+    assert "Iteration 1/" in s.ui_steps.text.content and "CCD" in s.ui_steps.text.content
     s.ui_setup.compare.value = False
-    s.ui_solver.start.value = "previous solution (continuity)"
     _settle(s)
     assert not s._scene.other.visible
+    labels = [x["label"] for x in s.ui_result.plot.series]
+    assert not any(label.startswith("CCD") for label in labels)
+
+
+def test_beyond_the_paper_reruns_from_the_same_start(app):
+    """Ticking "beyond the paper" re-runs the trace on screen from the same start pose."""
+    server, s = app
+    _gesture(server, s, s.lesson.presets["near"])
+    start = s.lesson.solved["fabrik"].q0.copy()
+    s.ui_setup.beyond.value = True
+    _settle(s)
+    np.testing.assert_allclose(s.lesson.solved["fabrik"].q0, start)
+    assert s.lesson.solved["fabrik"].result.iterations > 0
+    stages = set(s.lesson.views["fabrik"].stage.tolist())
+    assert "forward-pose" in stages
+    s.ui_setup.beyond.value = False
+    _settle(s)
 
 
 def test_step_changes_ghosts_text_and_robot(app):
     """Moving the slider redraws: fewer ghosts early on, a detached skeleton on forward steps."""
     _, s = app
-    s.ui_solver.start.value = "initial pose (paper)"
-    s.set_target(s._scene.presets["far"])
+    s.set_target(s.lesson.presets["far"])
     _settle(s)
-    view = s.views["fabrik"]
+    view = s.lesson.views["fabrik"]
     assert len(view) > 4
     last = len(view) - 1
-    n_last = len(s._scene.ghosts.links[0].batched_positions)
+    main = s._scene.main
+    n_last = len(main.ghosts.links[0].batched_positions)
     fwd = int(np.flatnonzero(~view.attached)[0])
     s.ui_steps.step.value = fwd
-    assert s.step == fwd
+    assert s.lesson.step == fwd
     assert "Forward reaching" in s.ui_steps.text.content
-    assert s._scene.step.gap.visible
-    n_fwd = len(s._scene.ghosts.links[0].batched_positions)
-    assert n_fwd <= n_last
+    assert main.step.gap.visible
+    assert len(main.ghosts.links[0].batched_positions) <= n_last
     s._move_step(+1)
-    assert s.step == fwd + 1 and "Backward reaching" in s.ui_steps.text.content
-    np.testing.assert_allclose(s._scene.main.q, view.q[fwd + 1])
-    moving = [f for f in s._scene.main.urdf._joint_frames if f.name.count("/") == 3]
+    assert s.lesson.step == fwd + 1 and "Backward reaching" in s.ui_steps.text.content
+    np.testing.assert_allclose(main.robot.q, view.q[fwd + 1])
+    moving = [f for f in main.robot.urdf._joint_frames if f.name.count("/") == 3]
     assert moving and not any(f.visible for f in moving)  # a translucent copy shows the step
     s.ui_steps.ghosts.value = False
-    assert len(s._scene.ghosts.links[0].batched_positions) == 1  # only the step's copy
+    assert len(main.ghosts.links[0].batched_positions) == 1  # only the step's copy
     s.ui_steps.ghosts.value = True
     s.ui_steps.step.value = last
     assert all(f.visible for f in moving)
-    s.ui_solver.start.value = "previous solution (continuity)"
-    _settle(s)
 
 
 def test_play_advances_and_stops_at_the_end(app):
@@ -190,21 +271,23 @@ def test_play_advances_and_stops_at_the_end(app):
         while s._playing and time.monotonic() < deadline:
             time.sleep(0.02)
         assert not s._playing
-        assert s.step == len(s.views["fabrik"]) - 1
-        assert "Play" in s.ui_steps.buttons.options
+        assert s.lesson.step == s.lesson.last_step()
+        assert s.ui_steps.play.label == "Play"
     finally:
         session_mod.PLAY_PERIOD = old
 
 
 def test_circle_demo_leaves_two_trails(app):
-    """The 30-degree circle solves 12 points with both methods and draws both trails."""
+    """The 30-degree circle solves 13 points with both methods and draws both trails, each
+    starting at the arm's tip."""
     import app.session as session_mod
 
     _, s = app
     session_mod.CIRCLE_PAUSE, old = 0.0, session_mod.CIRCLE_PAUSE
     try:
-        s.set_target(s._scene.presets["mid"])
+        s.set_target(s.lesson.presets["mid"])
         _settle(s)
+        tip = s.robot.chain.fk(s.lesson.arm_q)[:3, 3]
         s.ui_circle.spacing.value = "30°"
         s._on_circle(None)
         deadline = time.monotonic() + 120
@@ -215,24 +298,31 @@ def test_circle_demo_leaves_two_trails(app):
         session_mod.CIRCLE_PAUSE = old
     trails = s._scene.trails
     assert set(trails.paths) == {"fabrik", "ccd"}
-    assert all(len(p) == 12 for p in trails.paths.values())
-    assert trails.lines["fabrik"].visible and trails.lines["ccd"].visible
-    assert "Point 12/12" in s.ui_circle.status.content
+    assert all(len(p) == 14 for p in trails.paths.values())  # the start and 13 points
+    for m in ("fabrik", "ccd"):
+        np.testing.assert_allclose(trails.paths[m][0][0], tip, atol=1e-9)
+        assert trails.lines[m].visible
+    assert "Point 13/13" in s.ui_circle.status.content
     s._on_clear_trails(None)
     assert not trails.lines["fabrik"].visible
 
 
 def test_switch_robot(app):
-    """Choosing another robot rebuilds the scene and solves for it."""
+    """Choosing another robot rebuilds the scene and solves for it; a planar arm gets a gizmo
+    that stays in its plane."""
     _, s = app
     s.ui_setup.robot.value = "iiwa7"
     _settle(s)
     assert s.robot.spec.label == "iiwa7" and s.robot.chain.dof == 7
     assert "7 joints" in s.ui_setup.info.content
-    assert s.views["fabrik"].q.shape[1] == 7
+    assert s.lesson.views["fabrik"].q.shape[1] == 7
+    s.ui_setup.robot.value = "scara"
+    _settle(s)
+    assert s.gizmo.active_axes == (True, True, False) and s.gizmo.disable_rotations
+    assert s.ui_solver.orientation.value is False and "planar" in s.ui_setup.info.content
     s.ui_setup.robot.value = "puma560"
     _settle(s)
-    assert s.robot.chain.dof == 6
+    assert s.robot.chain.dof == 6 and s.ui_solver.orientation.value is True
 
 
 def test_custom_mesh_urdf_session(tmp_path: Path):

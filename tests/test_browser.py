@@ -17,8 +17,9 @@ import pytest
 import viser
 
 from app.__main__ import create_app
+from app.gui import STEP_ID
+from app.poses import pose_parts
 from app.robot import spec_from_arg
-from app.runner import pose_parts
 from app.session import Session
 
 pytestmark = pytest.mark.browser
@@ -27,6 +28,9 @@ CHROMIUM = Path("/usr/bin/chromium")
 # The README's picture: the screenshot test saves it only when asked, so that the tests leave
 # the checkout clean:  DQFABRIK_SCREENSHOT=app/screenshot.png python -m pytest -k screenshot
 SCREENSHOT_ENV = "DQFABRIK_SCREENSHOT"
+# Where the user-flow tests save what the page showed (a drag's release, compare, a restart),
+# for a person to look at: DQFABRIK_SHOTS=/tmp/shots python -m pytest tests/test_browser.py
+SHOTS_ENV = "DQFABRIK_SHOTS"
 LAUNCH_ARGS = [
     "--headless",
     "--no-sandbox",
@@ -61,25 +65,69 @@ class Tab:
     session: Session
     client_id: int
 
-    def drag(self, wxyz: np.ndarray, position: np.ndarray) -> None:
-        """A user's drag of /target, through the client's own message path."""
-        owner = str(self.client_id)
+    def drag(self, wxyz: np.ndarray, position: np.ndarray, moves: int = 5) -> None:
+        """A user's drag gesture of /target, through the client's own message path: a drag
+        start, ``moves`` updates from the gizmo's pose to ``position``, 60 ms apart (the
+        browser sends at most one per 50 ms), and a drag end."""
+        owner = self.page.evaluate(
+            "() => window.__viserSceneTree.getState()['/target'].message.owner"
+        )
+        start = np.array(self.page.evaluate(
+            "() => window.__viserMutable.nodePoseData['/target'].position"
+        ))  # fmt: skip
+        path = [
+            list(map(float, (1 - t) * start + t * np.asarray(position)))
+            for t in np.linspace(0, 1, moves + 1)[1:]
+        ]
         self.page.evaluate(
-            """([wxyz, position, owner]) => {
+            """async ([wxyz, path, owner]) => {
                 const send = window.__viserMutable.sendMessage;
+                const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
                 send({type: 'TransformControlsDragStartMessage', name: '/target', owner});
-                send({type: 'TransformControlsUpdateMessage', name: '/target', wxyz, position,
-                      owner});
+                for (const position of path) {
+                    send({type: 'TransformControlsUpdateMessage', name: '/target', wxyz,
+                          position, owner});
+                    await sleep(60);
+                }
                 send({type: 'TransformControlsDragEndMessage', name: '/target', owner});
             }""",
-            [list(map(float, wxyz)), list(map(float, position)), owner],
+            [list(map(float, wxyz)), path, owner],
         )
 
-    def drag_and_wait(self, wxyz: np.ndarray, position: np.ndarray, timeout: float = 60) -> None:
-        """Drag, then wait until the server has drawn the solve for the dragged pose (the
-        messages reach it over the websocket in their own time)."""
+    def drag_and_settle(self, wxyz: np.ndarray, position: np.ndarray, timeout: float = 60):
+        """A gesture, then the settle a person waits for: the lesson's solve of the released
+        pose drawn, nothing pending."""
         self.drag(wxyz, position)
-        assert self.session.wait_drawn(position, timeout) is not None, "the drag's solve"
+        s = self.session
+        _until(
+            lambda: (
+                np.allclose(s.lesson.target[:3, 3], position, atol=1e-6)
+                and not s.lesson.dragging
+                and s.wait_idle(0.05)
+                and s.published
+                and s.published[-1].kind == "lesson"
+            ),
+            timeout,
+            "the release's solve",
+        )
+
+    def step_text(self) -> str:
+        """The step sentence as the page shows it."""
+        return self.page.locator(f"#{STEP_ID}").inner_text()
+
+    def readout(self) -> dict[str, list[str]]:
+        """The result table as the page shows it: row name -> one cell per method."""
+        table = self.page.locator("table").filter(has_text="converged")
+        rows = [line.split("\t") for line in table.inner_text().splitlines()]
+        return {r[0].strip(): [c.strip() for c in r[1:]] for r in rows if len(r) > 1}
+
+    def shot(self, name: str) -> None:
+        """Save what the page shows under $DQFABRIK_SHOTS (if set), for a person to look at."""
+        folder = os.environ.get(SHOTS_ENV)
+        if folder:
+            Path(folder).mkdir(parents=True, exist_ok=True)
+            time.sleep(0.5)
+            self.page.screenshot(path=str(Path(folder) / f"{name}.png"), timeout=90000)
 
     def node_names(self) -> list[str]:
         return self.page.evaluate("() => Object.keys(window.__viserSceneTree.getState())")
@@ -171,57 +219,125 @@ def test_gui_shows_methods_and_iteration_controls(tab: Tab):
     assert page.get_by_role("option", name="FABRIK").is_visible()
     page.keyboard.press("Escape")
     assert page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]").count() == 1
-    for name in ("◀ Prev", "Play", "Next ▶", "Snap to end effector", "Near base", "Far"):
+    for name in ("Prev", "Play", "Next", "Snap to end effector", "Near base", "Far"):
         assert page.get_by_role("button", name=name).count() >= 1, name
-    assert page.get_by_text("Compare FABRIK + CCD").count() == 1
+    assert page.get_by_text("Compare FABRIK and CCD").count() == 1
+    assert page.get_by_text("Beyond the paper", exact=True).count() == 1
+    assert page.get_by_text("Drag the gizmo").count() == 1  # what to do, on first load
+    assert page.get_by_text("backward reaching").count() >= 1  # the colour key
     assert _uplot_lengths(tab) is not None
 
 
-def test_drag_brings_a_new_solve_to_readout_and_plot(tab: Tab):
-    """A drag of /target solves for the new pose; the readout and the plot in the page change."""
+def test_drag_leaves_a_convergence_to_step_through(tab: Tab):
+    """A drag gesture, released and settled: the page shows the release's trace (not step 0 of
+    a re-solve), the readout's iterations, and a plot that runs to the last iteration."""
     s = tab.session
-    wxyz, pos = pose_parts(s._scene.presets["unreachable"])
-    tab.drag_and_wait(wxyz, pos)
-    np.testing.assert_allclose(s.gizmo.position, pos, atol=1e-6)
-    assert not s.solved["fabrik"].result.converged
-    table = tab.page.locator("table").filter(has_text="converged")
-    want = {"converged": "no", "iterations": str(s.solved["fabrik"].result.iterations)}
+    wxyz, pos = pose_parts(s.lesson.presets["far"])
+    tab.drag_and_settle(wxyz, pos)
+    res = s.lesson.solved["fabrik"].result
+    assert res.iterations > 0
+    n = res.iterations
+    _until(lambda: f"iteration {n}" in tab.step_text(), 30, "the step text of the last step")
+    assert "Step 0, start" not in tab.step_text()
+    _until(lambda: tab.readout().get("iterations") == [str(n)], 30, "the readout")
+    _until(lambda: (_uplot_lengths(tab) or [0])[0] == n + 1, 30, "the plot to iteration n")
+    tab.shot("after_drag")
+    # The user steps back to the start: the trace is still there.
+    tab.page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]").press("Home")
+    _until(lambda: "Step 0, start" in tab.step_text(), 30, "step 0")
+    tab.page.get_by_role("button", name="Next").click()
+    _until(lambda: "Forward reaching" in tab.step_text(), 30, "step 1")
+    tab.shot("after_drag_step1")
 
-    def shown() -> dict[str, str]:  # the FABRIK column of the readout table, by row name
-        rows = [line.split("\t") for line in table.inner_text().splitlines()]
-        return {r[0].strip(): r[1].strip() for r in rows if len(r) > 1}
 
-    _until(lambda: all(shown().get(k) == v for k, v in want.items()), 30, "the readout")
-    n = len(s.ui_result.plot.data[0])
-    _until(lambda: (_uplot_lengths(tab) or [0])[0] == n, 30, "the plot data")
-    # Back to a reachable target for the next tests (from the initial pose: a long trace).
-    s.ui_solver.start.value = "initial pose (paper)"
-    wxyz, pos = pose_parts(s._scene.presets["far"])
-    tab.drag_and_wait(wxyz, pos)
-    assert s.solved["fabrik"].result.converged
+def test_unreachable_target_says_why(tab: Tab):
+    """A drag beyond the reach ends with a reason in the panel."""
+    s = tab.session
+    wxyz, pos = pose_parts(s.lesson.presets["unreachable"])
+    tab.drag_and_settle(wxyz, pos)
+    tab.wait_text("Out of reach")
+    assert tab.readout().get("converged") == ["no"]
+    assert s._scene.reach.visible
+    wxyz, pos = pose_parts(s.lesson.presets["far"])
+    tab.drag_and_settle(wxyz, pos)
+
+
+def test_bad_tolerance_is_refused_in_the_panel(tab: Tab):
+    """Typing a negative tolerance shows a message under the field; the old value stays."""
+    s = tab.session
+    box = tab.page.locator(f"[id='{s.ui_solver.tol_mm._impl.uuid}']")
+    box.fill("-5")
+    box.press("Enter")
+    tab.wait_text("must lie between")
+    assert s.lesson.settings.tol == pytest.approx(1e-3)
+    _until(lambda: box.input_value() in ("1", "1.0", "1.00"), 10, "the kept value shown")
+
+
+def test_compare_in_the_page(tab: Tab):
+    """Compare switched on in the page, then a drag: both columns in the readout with their
+    iterations, the step text stepping both methods, both curves in the plot."""
+    s = tab.session
+    tab.page.locator(f"input[id='{s.ui_setup.compare._impl.uuid}']").click()
+    _until(lambda: s.lesson.settings.compare and s.wait_idle(0.05), 30, "compare on")
+    wxyz, pos = pose_parts(s.lesson.presets["near"])
+    tab.drag_and_settle(wxyz, pos)
+    its = {m: s.lesson.solved[m].result.iterations for m in ("fabrik", "ccd")}
+    assert min(its.values()) > 0
+    _until(
+        lambda: tab.readout().get("iterations") == [str(its["fabrik"]), str(its["ccd"])],
+        30,
+        "both readouts",
+    )
+    _until(lambda: "FABRIK" in tab.step_text() and "CCD" in tab.step_text(), 30, "both steps")
+    n = max(its.values()) + 1
+    _until(lambda: (_uplot_lengths(tab) or [0])[0] == n, 30, "both curves")
+    tab.shot("compare")
+    tab.page.locator(f"input[id='{s.ui_setup.compare._impl.uuid}']").click()
+    _until(lambda: not s.lesson.settings.compare and s.wait_idle(0.05), 30, "compare off")
+
+
+def test_restarts_are_in_the_trace_and_the_plot(tab: Tab):
+    """A target that makes FABRIK restart (the near preset from the initial pose): the steps
+    reach every attempt, the plot marks the restart, the step text names it."""
+    s = tab.session
+    assert s.change("start", "initial")
+    wxyz, pos = pose_parts(s.lesson.presets["near"])
+    tab.drag_and_settle(wxyz, pos)
+    res = s.lesson.solved["fabrik"].result
+    assert res.attempts > 1
+    view = s.lesson.views["fabrik"]
+    k = int(np.flatnonzero(view.stage == "restart")[0])
+    s.ui_steps.step.value = k
+    tab.wait_text("Restart (attempt 2)")
+    assert "FABRIK restart" in [x["label"] for x in s.ui_result.plot.series]
+    _until(lambda: (_uplot_lengths(tab) or [0])[0] == res.iterations + 1, 30, "the plot")
+    tab.shot("restart")
+    assert s.change("start", "arm")
+    _until(lambda: s.wait_idle(0.05), 30, "idle")
 
 
 def test_slider_changes_which_ghost_is_shown(tab: Tab):
     """The step slider and the prev/next buttons change the step, its text and the ghosts."""
     page, s = tab.page, tab.session
-    view = s.views["fabrik"]
+    view = s.lesson.views["fabrik"]
     assert len(view) > 3
-    n_end = len(s._scene.ghosts.links[0].batched_positions)
+    ghosts = s._scene.main.ghosts
+    n_end = len(ghosts.links[0].batched_positions)
     thumb = page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]")
     thumb.press("Home")
-    _until(lambda: s.step == 0, 10, "step 0")
+    _until(lambda: s.lesson.step == 0, 10, "step 0")
     tab.wait_text("Step 0, start")
-    assert len(s._scene.ghosts.links[0].batched_positions) == 1  # only the start's copy
-    page.get_by_role("button", name="Next ▶").click()
-    _until(lambda: s.step == 1, 10, "step 1")
+    assert len(ghosts.links[0].batched_positions) == 1  # only the start's copy
+    page.get_by_role("button", name="Next").click()
+    _until(lambda: s.lesson.step == 1, 10, "step 1")
     tab.wait_text("Forward reaching")
-    assert s._scene.step.gap.visible  # the detached base
-    assert len(s._scene.ghosts.links[0].batched_positions) <= n_end
-    page.get_by_role("button", name="◀ Prev").click()
-    _until(lambda: s.step == 0, 10, "back to step 0")
+    assert s._scene.main.step.gap.visible  # the detached base
+    assert len(ghosts.links[0].batched_positions) <= n_end
+    page.get_by_role("button", name="Prev").click()
+    _until(lambda: s.lesson.step == 0, 10, "back to step 0")
     thumb.press("End")
-    _until(lambda: s.step == len(view) - 1, 10, "the last step")
-    assert s._scene.ghosts.links[0].visible
+    _until(lambda: s.lesson.step == len(view) - 1, 10, "the last step")
+    assert ghosts.links[0].visible
 
 
 def test_two_tabs_do_not_interfere(browser, served, tab: Tab):
@@ -232,8 +348,8 @@ def test_two_tabs_do_not_interfere(browser, served, tab: Tab):
         seen = len(other.session.published)
         pose_other = np.array(other.session.gizmo.position)
         s = tab.session
-        wxyz, pos = pose_parts(s._scene.presets["near"])
-        tab.drag_and_wait(wxyz, pos)
+        wxyz, pos = pose_parts(s.lesson.presets["mid"])
+        tab.drag_and_settle(wxyz, pos)
         time.sleep(0.3)
         assert len(other.session.published) == seen
         np.testing.assert_allclose(other.session.gizmo.position, pose_other)
@@ -249,11 +365,9 @@ def test_screenshot_of_the_app(browser, served, tmp_path):
     t = _open(browser, served, dpr=1.0, size=(1600, 1250))
     try:
         s = t.session
-        s.ui_setup.compare.value = True
-        s.ui_solver.start.value = "initial pose (paper)"
-        s.set_target(s._scene.presets["far"])
-        _until(lambda: s.worker.wait_idle(0.1) and "ccd" in s.solved, 60)
-        view = s.views["fabrik"]
+        wxyz, pos = pose_parts(s.lesson.presets["far"])
+        t.drag_and_settle(wxyz, pos)
+        view = s.lesson.views["fabrik"]
         forward = np.flatnonzero(~view.attached)
         k = int(forward[min(2, len(forward) - 1)])
         s.ui_steps.step.value = k
@@ -274,7 +388,7 @@ def test_switch_robot(tab: Tab):
     page.locator(f"[id='{s.ui_setup.robot._impl.uuid}']").click()
     page.get_by_role("option", name="iiwa7").click()
     _until(lambda: s.robot is not None and s.robot.spec.label == "iiwa7", 60, "the switch")
-    _until(lambda: s.worker.wait_idle(0.1) and s.views["fabrik"].q.shape[1] == 7, 60)
+    _until(lambda: s.wait_idle(0.1) and s.lesson.views["fabrik"].q.shape[1] == 7, 60)
     tab.wait_text("7 joints")
     _until(lambda: any(n.endswith("/link_7") for n in tab.node_names()), 30, "iiwa7's nodes")
 

@@ -1,4 +1,4 @@
-"""The app's non-viser logic: requests, solves, trace views, plot series, text, worker."""
+"""The app's viser-free parts: poses, trace views, plot, readout, targets, worker."""
 
 from __future__ import annotations
 
@@ -9,9 +9,13 @@ import numpy as np
 import pytest
 
 import dqfabrik
-from app import runner
-from app.runner import LatestWorker, Runner, Settings, SolveRequest, TraceView
+from app import plot, poses, targets, traceview
+from app.lesson import Job, Settings, run_job
+from app.readout import readout_html
+from app.traceview import TraceView
+from app.worker import LatestWorker
 from dqfabrik import dq
+from tests.helpers import ReferenceFK
 
 
 @pytest.fixture(scope="module")
@@ -21,18 +25,21 @@ def puma() -> dqfabrik.Chain:
 
 @pytest.fixture(scope="module")
 def marks(puma) -> dict[str, np.ndarray]:
-    return runner.presets(puma)
+    return targets.presets(puma)
 
 
 @pytest.fixture(scope="module")
-def far_solve(puma, marks) -> dict[str, runner.Solved]:
+def far_solve(puma, marks) -> dict:
     """FABRIK and CCD from the initial pose to the far preset."""
-    req = SolveRequest(marks["far"], Settings(compare=True, continuity=False))
-    return Runner(puma).solve(req)
+    return _solve(puma, marks["far"], Settings(compare=True, beyond=True))
 
 
-def _view(chain, solved, method="fabrik", settings=None) -> TraceView:
-    return TraceView.build(chain, solved[method].result.trace, method, settings)
+def _solve(chain, target, settings):
+    return run_job(chain, Job("lesson", 1, target, chain.clip(chain.default_q()), settings, 0.0))
+
+
+def _view(chain, solved, method="fabrik", orientation=True) -> TraceView:
+    return TraceView.build(chain, solved[method].result.trace, method, orientation)
 
 
 # ------------------------------------------------------------------------ poses, requests
@@ -44,8 +51,8 @@ def test_rpy_round_trip_and_matches_viser():
 
     rng = np.random.default_rng(0)
     for rpy in rng.uniform([-170, -80, -170], [170, 80, 170], size=(20, 3)):
-        q = runner.rpy_to_wxyz(rpy)
-        np.testing.assert_allclose(runner.wxyz_to_rpy(q), rpy, atol=1e-9)
+        q = poses.rpy_to_wxyz(rpy)
+        np.testing.assert_allclose(poses.wxyz_to_rpy(q), rpy, atol=1e-9)
         ref = vtf.SO3.from_rpy_radians(*np.radians(rpy)).wxyz
         assert min(np.abs(q - ref).max(), np.abs(q + ref).max()) < 1e-9
 
@@ -54,57 +61,12 @@ def test_pose_matrix_round_trip():
     """A gizmo pose becomes a rigid (4, 4) target and back, quaternion normalised."""
     wxyz = np.array([2.0, 0.2, -0.4, 0.1])  # not unit: gizmo values are normalised
     pos = np.array([0.3, -0.2, 0.5])
-    pose = runner.pose_matrix(wxyz, pos)
+    pose = poses.pose_matrix(wxyz, pos)
     np.testing.assert_allclose(pose[:3, :3] @ pose[:3, :3].T, np.eye(3), atol=1e-12)
-    w2, p2 = runner.pose_parts(pose)
+    w2, p2 = poses.pose_parts(pose)
     np.testing.assert_allclose(p2, pos)
     unit = wxyz / np.linalg.norm(wxyz)
     assert min(np.abs(w2 - unit).max(), np.abs(w2 + unit).max()) < 1e-12
-
-
-def test_gizmo_pose_to_request_to_result(puma):
-    """A gizmo at a reachable pose yields a request whose solve puts the tip on it."""
-    q = np.clip(puma.default_q() + 0.4, puma.lower, puma.upper)
-    wxyz, pos = runner.pose_parts(puma.fk(q))
-    req = SolveRequest.from_gizmo(wxyz, pos, Settings(), seq=7)
-    assert req.seq == 7 and req.t_request > 0
-    out = Runner(puma).solve(req)
-    assert list(out) == ["fabrik"]
-    res = out["fabrik"].result
-    assert res.converged and res.trace is not None
-    np.testing.assert_allclose(puma.fk(res.q)[:3, 3], pos, atol=2e-3)
-
-
-def test_compare_runs_both_methods_selected_first(puma, marks):
-    """Compare mode solves with the selected method first, then the other."""
-    out = Runner(puma).solve(SolveRequest(marks["mid"], Settings(method="ccd", compare=True)))
-    assert list(out) == ["ccd", "fabrik"]
-    assert all(s.ms > 0 for s in out.values())
-
-
-def test_continuity_warm_starts_from_previous_answer(puma, marks):
-    """With continuity the second solve starts at the first answer; without, at the default."""
-    run = Runner(puma)
-    first = run.solve(SolveRequest(marks["mid"], Settings()))["fabrik"]
-    again = run.solve(SolveRequest(marks["mid"], Settings()))["fabrik"]
-    np.testing.assert_allclose(again.q0, first.result.q)
-    assert again.result.iterations == 0
-    cold = run.solve(SolveRequest(marks["mid"], Settings(continuity=False)))["fabrik"]
-    np.testing.assert_allclose(cold.q0, puma.default_q())
-    fresh = run.solve(SolveRequest(marks["mid"], Settings(), fresh=True))["fabrik"]
-    np.testing.assert_allclose(fresh.q0, puma.default_q())
-
-
-def test_paper_only_switches_refine_and_folding_off(puma, marks):
-    """'Paper only' solves without refine and with the paper's separate orientation stage."""
-    kw = Settings(paper_only=True).solve_kwargs()
-    assert kw["refine"] is False and kw["fold_orientation"] is False and kw["trace"] is True
-    req = SolveRequest(marks["far"], Settings(paper_only=True, continuity=False, max_iter=40))
-    stages = set(Runner(puma).solve(req)["fabrik"].result.trace.stage.tolist())
-    assert "orientation" in stages and "refine" not in stages
-
-
-# ------------------------------------------------------------------------------ traces
 
 
 def test_trace_view_shapes_and_skeleton_points(puma, far_solve):
@@ -116,7 +78,7 @@ def test_trace_view_shapes_and_skeleton_points(puma, far_solve):
     assert v.link_poses.shape == (S, len(puma.link_names), 8)
     assert v.points.shape == (S, puma.dof + 2, 3)
     np.testing.assert_array_equal(v.attached, ~np.isnan(tr.q).any(axis=1))
-    assert {runner.stage_kind(s) for s in v.stage[~v.attached]} == {"forward"}
+    assert {traceview.stage_kind(s) for s in v.stage[~v.attached]} == {"forward"}
     np.testing.assert_allclose(v.points[:, 0], dq.translation(tr.base), atol=1e-12)
     assert np.linalg.norm(v.points[~v.attached, 0], axis=-1).max() > 1e-3
     np.testing.assert_allclose(v.points[v.attached, 0], 0.0)
@@ -136,12 +98,12 @@ def test_joint_angles_read_back_from_frames(puma, far_solve):
     the angles the backward stage then starts from."""
     tr = far_solve["fabrik"].result.trace
     rows = ~np.isnan(tr.q).any(axis=1)
-    blind = runner.joint_angles(
+    blind = traceview.joint_angles(
         puma, tr.frames[rows], np.full_like(tr.q[rows], np.nan), tr.base[rows]
     )
-    assert np.abs(runner._wrap(blind - tr.q[rows])).max() < 1e-9
+    assert np.abs(traceview._wrap(blind - tr.q[rows])).max() < 1e-9
     forward = np.flatnonzero(~rows)
-    fwd = runner.joint_angles(puma, tr.frames, tr.q, tr.base)[forward]
+    fwd = traceview.joint_angles(puma, tr.frames, tr.q, tr.base)[forward]
     assert np.all(np.isfinite(fwd))
     # The hanging chain is base (.) FK(angles): its frames come back from those angles.
     k = forward[0]
@@ -201,13 +163,13 @@ def test_skeleton_segments_and_colours(puma, far_solve):
     segs_b, cols_b = v.skeleton(np.array([k_bwd]), fade=False)
     assert segs_f.shape[1:] == (2, 3) and cols_f.shape == segs_f.shape
     assert not np.isnan(segs_f).any()
-    assert (cols_f == runner.STAGE_COLORS["forward"]).all()
-    assert (cols_b == runner.STAGE_COLORS["backward"]).all()
+    assert (cols_f == traceview.STAGE_COLORS["forward"]).all()
+    assert (cols_b == traceview.STAGE_COLORS["backward"]).all()
     np.testing.assert_allclose(segs_b[0, 0], 0.0)  # attached: starts at the base origin
     both, cols = v.skeleton(np.array([k_fwd, k_bwd]))
     assert len(both) == len(segs_f) + len(segs_b)
     older = cols[: len(segs_f)].astype(float)
-    assert (np.abs(older - runner.FADE_TO) <= np.abs(cols_f - runner.FADE_TO) + 1).all()
+    assert (np.abs(older - traceview.FADE_TO) <= np.abs(cols_f - traceview.FADE_TO) + 1).all()
     assert not np.array_equal(older, cols_f)  # the older row is faded toward grey
 
 
@@ -223,18 +185,17 @@ def test_ghost_instances(puma, far_solve):
 
 def test_step_text_cites_the_paper(puma, far_solve, marks):
     """Each stage's sentence names what it does and the paper's equations."""
-    v = _view(puma, far_solve, settings=Settings())
-    text = {runner.stage_kind(v.stage[k]): v.describe(k) for k in range(len(v))}
+    v = _view(puma, far_solve)
+    text = {traceview.stage_kind(v.stage[k]): v.describe(k) for k in range(len(v))}
     assert "start" in text["start"].lower()
     assert "beyond the paper" in text["forward"]  # folded orientation (the default)
     assert "eq. 20-27" in text["forward"] and "base has left its place" in text["forward"]
     assert "eq. 28-31" in text["backward"] and "turned most" in text["backward"]
+    assert "points at where the joint below used to be" in text["forward"]
     ccd = _view(puma, far_solve, "ccd")
     assert "CCD sweep" in ccd.describe(1)
-    paper = Runner(puma).solve(
-        SolveRequest(marks["far"], Settings(paper_only=True, continuity=False, max_iter=30))
-    )
-    pv = _view(puma, paper, settings=Settings(paper_only=True))
+    paper = _solve(puma, marks["far"], Settings(max_iter=30))
+    pv = _view(puma, paper)
     k = int(np.flatnonzero(pv.stage == "orientation")[0])
     assert "Algorithm 2" in pv.describe(k) and "eq. 34-38" in pv.describe(k)
     assert "beyond the paper" not in pv.describe(int(np.flatnonzero(pv.stage == "forward")[0]))
@@ -257,45 +218,83 @@ def test_refine_and_restart_text(puma):
     )
     v = TraceView.build(puma, tr, "fabrik")
     assert "Restart (attempt 2)" in v.describe(1)
-    assert "damped least squares" in v.describe(2) and "beyond the paper" in v.describe(2)
+    assert "damped least-squares" in v.describe(2) and "beyond the paper" in v.describe(2)
+    assert "took over at iteration 6" in v.describe(2)
 
 
 # ------------------------------------------------------------------------ plot, readout
 
 
-def test_error_series_columns(puma, far_solve):
-    """Plot columns share one sorted x; absent methods are NaN; one step marker; log-safe."""
-    views = {m: _view(puma, far_solve, m) for m in far_solve}
-    cols = runner.error_series(views, ("fabrik", 2))
-    assert len(cols) == 6 and len({c.shape for c in cols}) == 1
-    x = cols[0]
-    assert (np.diff(x) > 0).all() and x[0] == 0
-    for c in cols[1:5]:
-        assert np.nanmin(c) >= np.log10(runner.ERROR_FLOOR)
-    v = views["fabrik"]
-    np.testing.assert_allclose(
-        cols[1][np.searchsorted(x, v.iteration[v.iteration_rows()])],
-        np.log10(np.maximum(v.position_error[v.iteration_rows()], runner.ERROR_FLOOR)),
-    )
-    assert np.count_nonzero(~np.isnan(cols[5])) == 1
-    fwd = int(np.flatnonzero(~v.attached)[0])  # the marker shows the configuration before it
-    mark = runner.error_series(views, ("fabrik", fwd))[5]
-    assert np.nanmax(mark) == pytest.approx(np.log10(v.position_error[fwd - 1]))
-    only = runner.error_series({"fabrik": views["fabrik"]})
-    assert np.isnan(only[3]).all() and np.isnan(only[4]).all()
-    assert np.count_nonzero(~np.isnan(only[1])) == len(views["fabrik"].iteration_rows())
-    no_ori = TraceView.build(
-        puma, far_solve["ccd"].result.trace, "ccd", Settings(orientation=False)
-    )
-    assert np.isnan(runner.error_series({"ccd": no_ori})[4]).all()
-
-
 def test_readout_has_a_column_per_method(puma, far_solve):
-    """The readout shows iterations, time, errors, convergence and limits for each method."""
-    md = runner.readout_markdown(far_solve, puma)
-    assert "| FABRIK | CCD |" in md
-    for word in ("converged", "iterations", "time", "position err.", "orient. err.", "limits hit"):
-        assert word in md
+    """The readout shows iterations, time, errors, convergence and limits for each method,
+    each method's header in its colour."""
+    text = readout_html(far_solve, puma, orientation=True)
+    assert text.index("FABRIK") < text.index("CCD")
+    for m in ("fabrik", "ccd"):
+        assert "#{:02x}{:02x}{:02x}".format(*traceview.METHOD_COLORS[m]) in text
+    for word in ("converged", "iterations", "attempts", "time", "position err.", "orient. err."):
+        assert word in text
+    assert "orient. err." not in readout_html(far_solve, puma, orientation=False)
+
+
+def test_plot_in_mm_and_degrees_with_whole_iterations(puma, far_solve):
+    """The plot's x counts whole iterations from 0 over all attempts; each method's curves are
+    its errors in mm and degrees after each iteration; the step marker sits on the curve."""
+    views = {m: _view(puma, far_solve, m) for m in far_solve}
+    data = plot.build_plot(views, {"fabrik": 2, "ccd": 3}, orientation=True)
+    x = data.columns[0]
+    assert len({c.shape for c in data.columns}) == 1 and len(data.series) == len(data.columns)
+    np.testing.assert_array_equal(x, np.arange(len(x)))
+    last = max(far_solve[m].result.iterations for m in far_solve)
+    assert data.x_max == last
+    for m, label in (("fabrik", "FABRIK"), ("ccd", "CCD")):
+        pos = data.column(f"{label} position (mm)")
+        res = far_solve[m].result
+        n = res.iterations
+        assert pos[n] == pytest.approx(max(res.position_error * 1e3, plot.Y_RANGE[0]))
+        ori = data.column(f"{label} orientation (°)")
+        assert ori[n] == pytest.approx(max(np.degrees(res.orientation_error), plot.Y_RANGE[0]))
+        assert np.isnan(pos[n + 1 :]).all()
+    mark = data.column("FABRIK step shown")
+    assert (
+        np.count_nonzero(~np.isnan(mark)) == 1 and mark[2] == data.column("FABRIK position (mm)")[2]
+    )
+    only = plot.build_plot({"ccd": views["ccd"]}, {}, orientation=False)
+    assert not any("FABRIK" in label for label in only.labels)
+    assert not any("orientation" in label for label in only.labels)
+    aux = [s for s in data.series if s.get("class") == plot.AUX_CLASS]
+    assert all(
+        "step shown" in s["label"] or "refine" in s["label"] or "restart" in s["label"] for s in aux
+    )
+
+
+def test_plot_shades_refine_and_marks_restarts(puma):
+    """Refine's iterations are a band (two edge series and a band fill); a restart is marked
+    at its iteration."""
+    q0 = puma.default_q()
+    qs = np.stack([q0, q0 + 0.1, q0 + 0.2, q0 + 0.25, q0 + 0.3])
+    tr = dqfabrik.Trace(
+        frames=puma.frames(qs),
+        base=dqfabrik.dq.identity((5,)),
+        iteration=np.array([0, 1, 1, 2, 3]),
+        stage=np.array(["start", "sweep", "restart", "refine", "refine"]),
+        attempt=np.array([0, 0, 1, 1, 1]),
+        position_error=np.array([0.5, 0.4, 0.3, 0.2, 0.1]),
+        orientation_error=np.zeros(5),
+        q=qs,
+        answer=4,
+    )
+    data = plot.build_plot({"ccd": TraceView.build(puma, tr, "ccd")}, {"ccd": 3}, False)
+    np.testing.assert_allclose(data.column("CCD position (mm)"), [500, 400, 200, 100])
+    top = data.column("CCD refine top")
+    np.testing.assert_array_equal(~np.isnan(top), [False, True, True, True])
+    (band,) = data.bands
+    assert band["series"] == (
+        data.labels.index("CCD refine top"),
+        data.labels.index("CCD refine bottom"),
+    )
+    restart = data.column("CCD restart")
+    np.testing.assert_array_equal(~np.isnan(restart), [False, True, False, False])
 
 
 # ----------------------------------------------------------------------- targets, demo
@@ -313,27 +312,37 @@ def test_presets_are_ordered_by_distance(puma, marks):
 
 
 @pytest.mark.parametrize("step, n", [(10.0, 36), (30.0, 12)])
-def test_circle_targets(step, n, marks):
-    """A horizontal circle through the start, `step` degrees apart, ending at the start."""
-    start = marks["mid"]
-    poses = runner.circle_targets(start, 0.1, step)
-    assert poses.shape == (n, 4, 4)
-    np.testing.assert_allclose(poses[:, 2, 3], start[2, 3])
-    np.testing.assert_allclose(poses[-1], start, atol=1e-12)
-    np.testing.assert_allclose(poses[:, :3, :3], np.broadcast_to(start[:3, :3], (n, 3, 3)))
-    gaps = np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=1)
-    np.testing.assert_allclose(gaps, 2 * 0.1 * np.sin(np.radians(step) / 2))
+@pytest.mark.parametrize("name", ["puma560", "ur5", "scara", "iiwa7"])
+def test_circle_targets_are_followable(name, step, n):
+    """A horizontal circle `step` degrees apart, back to its start, clear of the base column
+    and inside the reach; both methods reach every point (positions, as in Figure 6)."""
+    chain = dqfabrik.robots.load(name)
+    pts = targets.circle_targets(chain, np.eye(3), step)
+    assert pts.shape == (n + 1, 4, 4)
+    np.testing.assert_allclose(pts[0], pts[-1], atol=1e-12)
+    radial = np.linalg.norm(pts[:, :2, 3], axis=1)
+    assert radial.min() > 0.3 * chain.reach and radial.max() < 0.7 * chain.reach
+    gaps = np.linalg.norm(np.diff(pts[:, :3, 3], axis=0), axis=1)
+    np.testing.assert_allclose(gaps, 2 * 0.15 * chain.reach * np.sin(np.radians(step) / 2))
+    ref = ReferenceFK(chain, dqfabrik.robots.path(name))
+    for method in ("fabrik", "ccd"):
+        q = chain.clip(chain.default_q())
+        for pose in pts:
+            res = dqfabrik.solve(
+                chain, pose[:3, 3], method=method, q0=q, refine=False, fold_orientation=False
+            )
+            q = res.q
+            assert np.linalg.norm(ref.tip(q)[:3, 3] - pose[:3, 3]) < 1e-3
 
 
-def test_tip_path_uses_configuration_rows(puma, far_solve):
-    """A trail piece is the tip through the solve's configuration rows."""
-    v = _view(puma, far_solve)
-    path = runner.tip_path(v)
-    assert path.shape == (int(v.attached.sum()), 3)
-    np.testing.assert_allclose(path[-1], puma.fk(far_solve["fabrik"].result.trace.q[-1])[:3, 3])
-
-
-# ------------------------------------------------------------------------------ worker
+def test_planar_arms_are_detected():
+    """SCARA and planar3 turn every joint about z; the spatial arms do not."""
+    for name in dqfabrik.robots.names():
+        normal = targets.plane_normal(dqfabrik.robots.load(name))
+        if name in ("scara", "planar3"):
+            np.testing.assert_allclose(normal, [0, 0, 1], atol=1e-9)
+        else:
+            assert normal is None
 
 
 def test_latest_worker_drops_stale_jobs():
@@ -360,6 +369,8 @@ def test_latest_worker_drops_stale_jobs():
         assert len(seen) < 15 and not overlap[0]
         assert seen == sorted(seen)
         assert w.dropped["solve"] == 50 - len(seen)
+        w.submit("solve", 99)
+        w.discard("solve")  # a pending job superseded by another kind is dropped quietly
     finally:
         w.close()
 

@@ -1,0 +1,484 @@
+"""The lesson: one tab's state and what every user action means. No viser import.
+
+A :class:`Lesson` holds the robot's chain, the settings, the target, the pose the next solve
+starts from, each method's traced solve and the step on screen. Events go in as method calls
+(a gesture's start, updates and end; a target set by a preset, snap or the typed fields; a
+setting changed; the step moved; a robot chosen); what to solve comes out as a :class:`Job`
+and what to show as a :class:`Display`. The viser shell (:mod:`app.session`) only binds
+widgets and scene nodes to it, and runs jobs on its worker thread.
+
+What the events mean (the rules a class relies on):
+
+* While dragging, the arm follows: each update is a warm-started, untraced solve of the
+  primary method from the previous update's answer; the newest target wins. The gesture's
+  start only remembers the arm's pose.
+* On release, the trace on screen is the solve of the released target from the pose the arm
+  had when the gesture began (or from the initial pose, when the start setting says so): a
+  real convergence, never a re-solve of a target just solved.
+* A setting change re-runs the trace from that same start pose, so what changes on screen is
+  the effect of the switch. A rejected value leaves the previous one in force, with a message.
+* Compare runs both methods from the same start pose and steps them together by iteration.
+* The lesson starts in the paper's method; "beyond the paper" switches on the folded
+  orientation passes and the refine stage.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+import dqfabrik
+from dqfabrik import dq
+
+from .plot import PlotData, build_plot, per_iteration
+from .poses import checked_pose
+from .targets import plane_normal, presets
+from .traceview import METHOD_LABELS, METHODS, TraceView
+
+__all__ = ["Change", "Display", "Job", "Lesson", "Settings", "Solved", "run_job"]
+
+START_CHOICES = ("arm", "initial")
+"""Where a lesson's solve starts: the arm's pose when the target was set, or the initial pose."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The solver settings of a lesson (SI units inside: metres and radians).
+
+    ``beyond``: beyond the paper: FABRIK's folded orientation passes and the refine stage
+    (``fold_orientation=True, refine=True``); off, the paper's Algorithm 1 and 2 and DQ CCD.
+    ``start``: ``"arm"`` or ``"initial"`` (see :data:`START_CHOICES`).
+    """
+
+    method: str = "fabrik"
+    compare: bool = False
+    tol: float = 1e-3
+    orientation_tol: float = math.radians(0.1)
+    max_iter: int = 200
+    limits: bool = True
+    orientation: bool = True
+    beyond: bool = False
+    start: str = "arm"
+
+    def methods(self) -> tuple[str, ...]:
+        """The methods to run, FABRIK first when comparing."""
+        return METHODS if self.compare else (self.method,)
+
+    def solve_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments for :func:`dqfabrik.solve` (all but method, q0 and trace)."""
+        return dict(
+            orientation=self.orientation,
+            limits=self.limits,
+            tol=self.tol,
+            orientation_tol=self.orientation_tol,
+            max_iter=int(self.max_iter),
+            refine=self.beyond,
+            fold_orientation=self.beyond,
+        )
+
+
+# Each field the panel can change: (kind, low, high, unit, to SI, from SI). Numbers are
+# range-checked here, on the server, whatever the page sent.
+_NUMBERS = {
+    "tol_mm": ("tol", 1e-3, 100.0, "mm", 1e-3),
+    "orientation_tol_deg": ("orientation_tol", 1e-3, 90.0, "°", math.pi / 180.0),
+    "max_iter": ("max_iter", 1, 2000, "iterations", None),
+}
+_FLAGS = ("compare", "limits", "orientation", "beyond")
+
+
+def display_value(settings: Settings, name: str) -> Any:
+    """The value of panel field ``name`` in the panel's units."""
+    if name in _NUMBERS:
+        attr, _, _, _, scale = _NUMBERS[name]
+        value = getattr(settings, attr)
+        return value if scale is None else value / scale
+    return getattr(settings, name)
+
+
+@dataclass(frozen=True)
+class Change:
+    """The outcome of a setting change: accepted or not, a message for the panel, a job."""
+
+    accepted: bool
+    message: str
+    job: Job | None
+
+
+@dataclass(frozen=True)
+class Job:
+    """A solve to run: ``kind`` is ``"follow"`` (during a drag: untraced, primary method) or
+    ``"lesson"`` (traced, every method of the settings, from ``q0``)."""
+
+    kind: str
+    seq: int
+    target: np.ndarray  # (4, 4) base frame
+    q0: np.ndarray  # (dof,) rad
+    settings: Settings
+    t_request: float
+
+
+@dataclass(frozen=True)
+class Solved:
+    """One method's answer to a job: the result (with its trace for lesson jobs) and its time."""
+
+    method: str
+    result: dqfabrik.IKResult
+    q0: np.ndarray
+    ms: float
+
+
+def run_job(chain: dqfabrik.Chain, job: Job) -> dict[str, Solved]:
+    """Solve ``job`` on ``chain`` (pure: no lesson state is touched)."""
+    methods = job.settings.methods() if job.kind == "lesson" else (job.settings.methods()[0],)
+    out = {}
+    for method in methods:
+        t0 = time.perf_counter()
+        res = dqfabrik.solve(
+            chain,
+            job.target,
+            method=method,
+            q0=job.q0,
+            trace=job.kind == "lesson",
+            **job.settings.solve_kwargs(),
+        )
+        out[method] = Solved(method, res, job.q0, (time.perf_counter() - t0) * 1e3)
+    return out
+
+
+@dataclass(frozen=True)
+class Display:
+    """What the page shows now.
+
+    Attributes:
+        following: a drag is in progress: the arms follow, no trace is shown.
+        q: each arm's configuration (rad), the primary method first; in compare mode FABRIK's
+            arm stands at the gizmo and CCD's beside it.
+        views: each method's trace view (empty before the first lesson solve).
+        rows: the trace row shown per method.
+        step, last_step: the step slider (rows in single mode, iterations in compare mode).
+        text: what the step does (markdown). reasons: per method, why the target was not met
+            ("" when it was). out_of_reach: draw the reach sphere.
+        plot: the error plot.
+    """
+
+    following: bool
+    q: dict[str, np.ndarray]
+    views: dict[str, TraceView]
+    rows: dict[str, int]
+    step: int
+    last_step: int
+    text: str
+    reasons: dict[str, str]
+    out_of_reach: bool
+    plot: PlotData | None
+
+
+class Lesson:
+    """One tab's lesson on ``chain``; see the module docstring for what each event means."""
+
+    def __init__(self, chain: dqfabrik.Chain, settings: Settings | None = None) -> None:
+        self.settings = settings or Settings()
+        self._orientation_wanted = self.settings.orientation
+        self._seq = 0
+        self._lesson_seq = 0
+        self.set_robot(chain)
+
+    # ------------------------------------------------------------------ robot, target
+
+    def set_robot(self, chain: dqfabrik.Chain) -> Job:
+        """A new robot: everything restarts at its initial pose, target on its "mid" preset."""
+        self.chain = chain
+        self.initial_q = chain.clip(chain.default_q())
+        self.arm_q = self.initial_q.copy()
+        self.origin_q = self.initial_q.copy()
+        self.follow_q: np.ndarray | None = None
+        self.dragging = False
+        self._grab_target = np.eye(4)
+        self._origin_before = self.origin_q
+        self._arm_before = self.arm_q
+        self.solved: dict[str, Solved] = {}
+        self.views: dict[str, TraceView] = {}
+        self.step = 0
+        self.home = dq.translation(chain.offsets[0])
+        self.bound = 3.0 * (chain.reach + float(np.linalg.norm(self.home))) + 1.0
+        self.planar = plane_normal(chain)
+        self.presets = presets(chain)
+        # A planar arm cannot hold an orientation out of its plane: position targets; the
+        # choice comes back with the next spatial arm.
+        wanted = self._orientation_wanted and self.planar is None
+        self.settings = replace(self.settings, orientation=wanted)
+        self.target = self.presets["mid"].copy()
+        return self._lesson_job()
+
+    def set_target(self, pose: np.ndarray) -> Job:
+        """A target from a preset, snap, the typed fields or a lone gizmo update: solve it from
+        the arm's pose now."""
+        self.dragging = False
+        self.origin_q = self.arm_q.copy()
+        self.target = np.array(pose, dtype=float)
+        return self._lesson_job()
+
+    def check_pose(self, wxyz: object, position: object) -> np.ndarray:
+        """The ``(4, 4)`` target of an untrusted gizmo pose (raises :class:`BadPose`)."""
+        return checked_pose(wxyz, position, self.bound)
+
+    # ------------------------------------------------------------------------ gesture
+
+    def gesture_start(self) -> None:
+        """The user grabbed the gizmo: remember the arm's pose (the release solves from it)."""
+        self.dragging = True
+        self._origin_before = self.origin_q.copy()
+        self._arm_before = self.arm_q.copy()
+        self.origin_q = self.arm_q.copy()
+        self.follow_q = self.arm_q.copy()
+        self._grab_target = self.target.copy()
+
+    def gesture_update(self, pose: np.ndarray) -> Job:
+        """The gizmo moved to ``pose (4, 4)``: the arm follows (warm-started, untraced). An
+        update outside a gesture (a script, a test) is a target of its own."""
+        if not self.dragging:
+            return self.set_target(pose)
+        self.target = np.array(pose, dtype=float)
+        self._seq += 1
+        q0 = self.follow_q if self.follow_q is not None else self.arm_q
+        return Job("follow", self._seq, self.target, q0.copy(), self.settings, time.perf_counter())
+
+    def gesture_end(self, pose: np.ndarray | None = None) -> Job | None:
+        """The user let go at ``pose`` (or the last update's pose): the traced solve of the
+        released target from the pose the gesture began at. A grab and release without a move
+        solves nothing: the trace on screen stays."""
+        was_dragging = self.dragging
+        self.dragging = False
+        if pose is not None:
+            self.target = np.array(pose, dtype=float)
+        if not was_dragging:
+            self.origin_q = self.arm_q.copy()
+        elif np.allclose(self.target, self._grab_target, atol=1e-12) and self.views:
+            # Nothing moved: the lesson is as it was before the grab.
+            self.origin_q, self.arm_q = self._origin_before, self._arm_before
+            self.follow_q = None
+            return None
+        return self._lesson_job()
+
+    # ----------------------------------------------------------------------- settings
+
+    def change(self, name: str, value: Any) -> Change:
+        """Set panel field ``name`` (panel units: mm, degrees) after checking it; an accepted
+        change re-runs the trace from the same start pose."""
+        try:
+            new = self._changed(name, value)
+        except ValueError as exc:
+            return Change(False, str(exc), None)
+        if name == "orientation":
+            self._orientation_wanted = new.orientation
+        if new == self.settings:
+            return Change(True, "", None)
+        self.settings = new
+        return Change(True, "", self._lesson_job())
+
+    def _changed(self, name: str, value: Any) -> Settings:
+        if name in _NUMBERS:
+            attr, lo, hi, unit, scale = _NUMBERS[name]
+            try:
+                number = float(value)
+            except (TypeError, ValueError):
+                raise ValueError(f"{value!r} is not a number") from None
+            if not math.isfinite(number) or not lo <= number <= hi:
+                raise ValueError(f"must lie between {lo:g} and {hi:g} {unit}")
+            if scale is None:
+                if number != int(number):
+                    raise ValueError("must be a whole number")
+                return replace(self.settings, **{attr: int(number)})
+            return replace(self.settings, **{attr: number * scale})
+        if name == "method":
+            if value not in METHODS:
+                raise ValueError(f"must be one of {', '.join(METHODS)}")
+            return replace(self.settings, method=value)
+        if name == "start":
+            if value not in START_CHOICES:
+                raise ValueError(f"must be one of {', '.join(START_CHOICES)}")
+            return replace(self.settings, start=value)
+        if name in _FLAGS:
+            if not isinstance(value, bool | np.bool_):
+                raise ValueError("must be on or off")
+            if name == "orientation" and value and self.planar is not None:
+                raise ValueError("a planar arm follows positions only")
+            return replace(self.settings, **{name: bool(value)})
+        raise ValueError(f"unknown setting {name!r}")
+
+    # -------------------------------------------------------------------------- jobs
+
+    def start_q(self) -> np.ndarray:
+        """Where the next lesson solve starts (inside the limits when they are on)."""
+        q = self.origin_q if self.settings.start == "arm" else self.initial_q
+        return self.chain.clip(q) if self.settings.limits else q.copy()
+
+    def start_label(self) -> str:
+        if self.settings.start == "initial":
+            return "the initial pose (as in the paper's experiments)"
+        return "its pose before this target was set"
+
+    def _lesson_job(self) -> Job:
+        self._seq += 1
+        self._lesson_seq = self._seq
+        return Job(
+            "lesson", self._seq, self.target.copy(), self.start_q(), self.settings,
+            time.perf_counter(),
+        )  # fmt: skip
+
+    def rerun(self) -> Job:
+        """The lesson's solve again (the same target, settings and start pose)."""
+        return self._lesson_job()
+
+    def accept(self, job: Job, solved: dict[str, Solved]) -> bool:
+        """Take ``job``'s answer; ``False`` (and nothing changes) if a newer job superseded it
+        or the robot changed meanwhile."""
+        if any(s.result.q.shape != (self.chain.dof,) for s in solved.values()):
+            return False
+        if job.kind == "follow":
+            if job.seq < self._lesson_seq or not self.dragging:
+                return False  # released meanwhile: the lesson solve decides
+            first = next(iter(solved.values()))
+            self.follow_q = first.result.q.copy()
+            self.arm_q = self.follow_q.copy()
+            return True
+        if job.seq != self._lesson_seq:
+            return False
+        self.solved = solved
+        label = self.start_label()
+        self.views = {
+            m: TraceView.build(
+                self.chain, s.result.trace, m, orientation=job.settings.orientation,
+                start_label=label,
+            )
+            for m, s in solved.items()
+        }  # fmt: skip
+        self.arm_q = solved[job.settings.methods()[0]].result.q.copy()
+        self.follow_q = None
+        self.step = self.last_step()
+        return True
+
+    # -------------------------------------------------------------------------- steps
+
+    @property
+    def comparing(self) -> bool:
+        return len(self.views) > 1
+
+    def last_step(self) -> int:
+        """The slider's end: the last row (one method) or the last iteration (compare)."""
+        if not self.views:
+            return 0
+        if self.comparing:
+            return max(int(v.iteration.max()) for v in self.views.values())
+        return len(next(iter(self.views.values()))) - 1
+
+    def set_step(self, k: int) -> int:
+        """Show step ``k`` (clamped); returns the step shown."""
+        self.step = int(min(max(int(k), 0), self.last_step()))
+        return self.step
+
+    def rows(self) -> dict[str, int]:
+        """The trace row on screen per method at the current step."""
+        if not self.comparing:
+            return {m: v.clamp(self.step) for m, v in self.views.items()}
+        out = {}
+        for m, v in self.views.items():
+            upto = np.flatnonzero(v.iteration <= self.step)
+            out[m] = int(upto[-1]) if upto.size else 0
+        return out
+
+    # ------------------------------------------------------------------------ display
+
+    def display(self) -> Display:
+        """What the page should show now."""
+        methods = self.settings.methods()
+        if self.dragging or not self.views:
+            text = (
+                "**Dragging:** the arm follows the target (each move is solved from the last "
+                "one). Let go to see the solver's convergence from the pose the drag began at."
+                if self.dragging
+                else "Solving..."
+            )
+            q = {m: self.arm_q for m in methods}
+            return Display(True, q, {}, {}, 0, 0, text, {}, False, None)
+        rows = self.rows()
+        last = self.last_step()
+        q = {}
+        for m, v in self.views.items():
+            k = rows[m]
+            at_end = self.step >= last
+            q[m] = self.solved[m].result.q if at_end else v.q_at(k)
+        if self.comparing:
+            text = self._compare_text(rows)
+            marks = {m: min(self.step, int(v.iteration.max())) for m, v in self.views.items()}
+        else:
+            ((m, v),) = self.views.items()
+            text = v.describe(rows[m])
+            marks = {m: int(v.iteration[rows[m]])}
+        reasons = {
+            m: unmet_reason(self.chain, s, self.target, self.settings)
+            for m, s in self.solved.items()
+        }
+        far = self.target_distance() > self.chain.reach + self.settings.tol
+        plot = build_plot(self.views, marks, self.settings.orientation)
+        return Display(False, q, dict(self.views), rows, self.step, last, text, reasons, far, plot)
+
+    def _compare_text(self, rows: dict[str, int]) -> str:
+        parts = []
+        for m, v in self.views.items():
+            k = rows[m]
+            done = int(v.iteration.max())
+            if self.step > done:
+                state = f"finished at iteration {done}"
+            else:
+                state = v.stage_title(k)
+            parts.append(f"**{METHOD_LABELS[m]}**: {state}, {v.error_text(k)}")
+        head = f"**Iteration {self.step}/{self.last_step()}** (both from the same start pose). "
+        return head + " | ".join(parts) + "."
+
+    def target_distance(self) -> float:
+        """The target's distance from the first joint (m)."""
+        return float(np.linalg.norm(self.target[:3, 3] - self.home))
+
+    def iterations(self, method: str) -> int:
+        """Iterations of ``method``'s lesson solve, over all attempts."""
+        return int(self.solved[method].result.iterations)
+
+    def per_iteration(self, method: str) -> dict[str, np.ndarray]:
+        return per_iteration(self.views[method])
+
+
+def unmet_reason(
+    chain: dqfabrik.Chain, solved: Solved, target: np.ndarray, settings: Settings
+) -> str:
+    """Why ``solved`` did not meet ``target`` ("" when it did), in one sentence."""
+    res = solved.result
+    if res.converged:
+        return ""
+    home = dq.translation(chain.offsets[0])
+    dist = float(np.linalg.norm(np.asarray(target)[:3, 3] - home))
+    if dist > chain.reach + settings.tol:
+        return (
+            f"Out of reach: the target is {dist:.3f} m from the first joint, and the arm reaches "
+            f"{chain.reach:.3f} m at full stretch (grey sphere)."
+        )
+    parts = []
+    if res.position_error <= settings.tol and settings.orientation:
+        parts.append(
+            "the position is met but this orientation is not attainable here "
+            "(try turning Orientation control off)"
+        )
+    pinned = [chain.joint_names[j] for j in np.flatnonzero(res.limited)]
+    if pinned:
+        parts.append("joints pinned at their limits: " + ", ".join(pinned))
+    if res.iterations >= settings.max_iter:
+        parts.append(f"the budget of {settings.max_iter} iterations ran out")
+    elif not parts:
+        parts.append(f"the solver stalled ({res.attempts} attempts)")
+    text = "; ".join(parts)
+    return text[0].upper() + text[1:] + "."

@@ -1,0 +1,155 @@
+"""The error plot's data and series: error against iteration, in mm and degrees. No viser.
+
+One x column counts iterations over all attempts, for both methods (0 is the start). Each
+method that ran has a position curve (mm, solid) and, when orientation is controlled, an
+orientation curve (degrees, dashed), both on one log axis; the step on screen has a marker;
+refine's iterations are a shaded band in the method's colour and restarts a triangle at the
+top. Helper series (markers, band edges) carry the class ``dqf-aux`` so that the page's
+legend can hide them (their values are NaN almost everywhere).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .traceview import METHOD_COLORS, METHOD_LABELS, TraceView
+
+__all__ = ["AUX_CLASS", "PlotData", "Y_RANGE", "build_plot", "per_iteration"]
+
+Y_RANGE = (1e-3, 1e4)
+"""The y axis (log): errors below 0.001 mm or 0.001 degrees are drawn at the floor."""
+AUX_CLASS = "dqf-aux"
+RESTART_Y = 2e3
+
+
+@dataclass(frozen=True)
+class PlotData:
+    """What the uPlot element shows: ``columns[0]`` is x, then one column per entry of
+    ``series[1:]``; ``series`` and ``bands`` are uPlot options as plain dicts."""
+
+    columns: tuple[np.ndarray, ...]
+    series: tuple[dict, ...]
+    bands: tuple[dict, ...]
+    x_max: float
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return tuple(str(s.get("label", "")) for s in self.series)
+
+    def column(self, label: str) -> np.ndarray:
+        """The data of the series labelled ``label``."""
+        return self.columns[self.labels.index(label)]
+
+
+def _css(rgb: tuple[int, int, int], alpha: float | None = None) -> str:
+    if alpha is None:
+        return "#{:02x}{:02x}{:02x}".format(*rgb)
+    return f"rgba({rgb[0]}, {rgb[1]}, {rgb[2]}, {alpha})"
+
+
+def per_iteration(view: TraceView) -> dict[str, np.ndarray]:
+    """Per iteration ``0..N`` of ``view``: the tip's position error (mm) and orientation error
+    (degrees) after it, whether refine ran in it, and whether a restart followed it.
+
+    An iteration's value is its last configuration row (a forward stage's tip sits on the
+    target by construction and a restart row begins the next attempt, so neither counts).
+    """
+    n = int(view.iteration.max()) + 1 if len(view) else 1
+    pos = np.full(n, np.nan)
+    ori = np.full(n, np.nan)
+    refine = np.zeros(n, dtype=bool)
+    restart = np.zeros(n, dtype=bool)
+    for k in range(len(view)):
+        it = int(view.iteration[k])
+        stage = str(view.stage[k])
+        if stage == "restart":
+            restart[it] = True
+            continue
+        if stage == "refine":
+            refine[it] = True
+        if view.attached[k]:
+            pos[it] = view.position_error[k] * 1e3
+            ori[it] = np.degrees(view.orientation_error[k])
+    return {"pos": pos, "ori": ori, "refine": refine, "restart": restart}
+
+
+def _floor(v: np.ndarray) -> np.ndarray:
+    return np.where(np.isnan(v), np.nan, np.maximum(v, Y_RANGE[0]))
+
+
+def build_plot(views: dict[str, TraceView], marks: dict[str, int], orientation: bool) -> PlotData:
+    """The plot for ``views`` (method -> trace view), with a marker at iteration
+    ``marks[method]`` of each method; ``orientation`` adds the dashed degree curves."""
+    per = {m: per_iteration(v) for m, v in views.items()}
+    n = max((len(p["pos"]) for p in per.values()), default=2)
+    x = np.arange(max(n, 2), dtype=float)
+    cols: list[np.ndarray] = [x]
+    series: list[dict] = [{"label": "iteration"}]
+    bands: list[dict] = []
+
+    def pad(v: np.ndarray, fill: float = np.nan) -> np.ndarray:
+        out = np.full(x.shape, fill, dtype=float)
+        out[: len(v)] = v
+        return out
+
+    for m, p in per.items():
+        colour = METHOD_COLORS[m]
+        cols.append(_floor(pad(p["pos"])))
+        series.append(
+            {"label": f"{METHOD_LABELS[m]} position (mm)", "stroke": _css(colour), "width": 2.5}
+        )
+        if orientation:
+            cols.append(_floor(pad(p["ori"])))
+            series.append(
+                {
+                    "label": f"{METHOD_LABELS[m]} orientation (°)",
+                    "stroke": _css(colour),
+                    "width": 1.5,
+                    "dash": (6.0, 4.0),
+                }
+            )
+    for m, p in per.items():
+        colour = METHOD_COLORS[m]
+        k = marks.get(m)
+        marker = np.full(x.shape, np.nan)
+        if k is not None and len(p["pos"]):
+            k = int(min(max(k, 0), len(p["pos"]) - 1))
+            value = p["pos"][k] if not np.isnan(p["pos"][k]) else np.nanmin(p["pos"][: k + 1])
+            marker[k] = max(float(value), Y_RANGE[0])
+        cols.append(marker)
+        series.append(
+            {
+                "label": f"{METHOD_LABELS[m]} step shown",
+                "class": AUX_CLASS,
+                "stroke": "#000000",
+                "width": 0,
+                "points": {"show": True, "size": 11, "fill": "#ffb000", "stroke": "#000000"},
+            }
+        )
+        if p["refine"].any():
+            # Shade from the iteration refine took over from to its last one.
+            on = pad(p["refine"].astype(float), 0.0) > 0
+            span = on | np.append(on[1:], False)
+            top = np.where(span, Y_RANGE[1], np.nan)
+            bottom = np.where(span, Y_RANGE[0], np.nan)
+            cols += [top, bottom]
+            i = len(series)
+            for edge in ("top", "bottom"):
+                series.append(
+                    {"label": f"{METHOD_LABELS[m]} refine {edge}", "class": AUX_CLASS, "width": 0}
+                )
+            bands.append({"series": (i, i + 1), "fill": _css(colour, 0.12)})
+        if p["restart"].any():
+            cols.append(np.where(pad(p["restart"].astype(float), 0.0) > 0, RESTART_Y, np.nan))
+            series.append(
+                {
+                    "label": f"{METHOD_LABELS[m]} restart",
+                    "class": AUX_CLASS,
+                    "stroke": _css(colour),
+                    "width": 0,
+                    "points": {"show": True, "size": 12, "fill": _css(colour), "stroke": "#000000"},
+                }
+            )
+    return PlotData(tuple(cols), tuple(series), tuple(bands), float(x[-1]))

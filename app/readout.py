@@ -1,0 +1,60 @@
+"""The result table: one column per method, in the method's colour. No viser.
+
+Rows: converged, iterations (over all attempts), attempts, time, position and orientation
+error, joints at a limit. Plain HTML (the panel shows it with ``add_html``), so that the
+column headers can carry the methods' colours.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+
+import dqfabrik
+
+from .lesson import Solved
+from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS
+
+__all__ = ["readout_html"]
+
+
+def _css(rgb: tuple[int, int, int]) -> str:
+    return "#{:02x}{:02x}{:02x}".format(*rgb)
+
+
+def readout_html(solved: dict[str, Solved], chain: dqfabrik.Chain, orientation: bool) -> str:
+    """An HTML table of ``solved`` (method -> answer), methods in a fixed order."""
+    methods = [m for m in METHODS if m in solved]
+    if not methods:
+        return ""
+
+    def limits(s: Solved) -> str:
+        hit = [str(j + 1) for j in range(chain.dof) if s.result.limited[j]]
+        return "none" if not hit else "joints " + ", ".join(hit)
+
+    rows = [
+        ("converged", lambda s: "yes" if s.result.converged else "<b>no</b>"),
+        ("iterations", lambda s: str(s.result.iterations)),
+        ("attempts", lambda s: str(s.result.attempts)),
+        ("time", lambda s: f"{s.ms:.0f} ms"),
+        ("position err.", lambda s: f"{s.result.position_error * 1e3:.2f} mm"),
+    ]
+    if orientation:
+        rows.append(("orient. err.", lambda s: f"{math.degrees(s.result.orientation_error):.2f}°"))
+    rows.append(("at a limit", limits))
+    cell = 'style="padding:1px 8px;text-align:right"'
+    head = "".join(
+        f'<th {cell}><span style="color:{_css(METHOD_COLORS[m])}">'
+        f"{html.escape(METHOD_LABELS[m])}</span></th>"
+        for m in methods
+    )
+    body = "".join(
+        f'<tr><td style="padding:1px 8px">{name}</td>'
+        + "".join(f"<td {cell}>{fn(solved[m])}</td>" for m in methods)
+        + "</tr>"
+        for name, fn in rows
+    )
+    return (
+        f'<table style="font-size:0.85em;border-collapse:collapse"><tr><th></th>{head}</tr>'
+        f"{body}</table>"
+    )

@@ -1,0 +1,351 @@
+"""A solve's trace as what the scene draws and the panel says. No viser import.
+
+:class:`TraceView` turns a :class:`dqfabrik.Trace` into arrays (link poses per row for the mesh
+ghosts, joint points for the skeletons, which joint moved most) and sentences (what each step
+does, citing the paper's equations). Colours per method and per stage live here too, so the
+scene, the plot and the colour key agree.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+import dqfabrik
+from dqfabrik import dq
+
+__all__ = [
+    "METHODS",
+    "METHOD_COLORS",
+    "METHOD_LABELS",
+    "STAGE_COLORS",
+    "TraceView",
+    "joint_angles",
+    "ramp",
+    "stage_kind",
+]
+
+METHODS = ("fabrik", "ccd")
+METHOD_LABELS = {"fabrik": "FABRIK", "ccd": "CCD"}
+METHOD_COLORS = {"fabrik": (31, 119, 180), "ccd": (214, 39, 40)}
+"""RGB per method: robots overlaid in compare mode, trails, plot curves."""
+
+STAGE_COLORS = {
+    "start": (60, 60, 60),
+    "forward": (255, 127, 14),
+    "backward": (31, 119, 180),
+    "orientation": (148, 103, 189),
+    "sweep": (214, 39, 40),
+    "refine": (127, 127, 127),
+    "restart": (140, 86, 75),
+}
+"""RGB per trace stage, for the skeletons."""
+
+FOLDED_SUFFIX = "-pose"
+"""FABRIK's folded passes (target frame carried along, beyond the paper) are named
+``forward-pose`` and ``backward-pose``; they draw and read like ``forward`` and ``backward``."""
+
+
+STAGE_TITLES = {
+    "start": "start",
+    "forward": "forward reaching",
+    "backward": "backward reaching",
+    "orientation": "orientation control",
+    "sweep": "CCD sweep",
+    "refine": "refine",
+    "restart": "restart",
+}
+"""Names of the stages in the step text and the colour key."""
+
+
+def stage_kind(stage: str) -> str:
+    """The stage without the folded suffix: ``"forward-pose"`` -> ``"forward"``."""
+    stage = str(stage)
+    return stage[: -len(FOLDED_SUFFIX)] if stage.endswith(FOLDED_SUFFIX) else stage
+
+
+FADE_TO = np.array([205.0, 205.0, 210.0])
+"""Older skeletons fade toward this light grey (not white: the background is white)."""
+
+
+def ramp(n: int, first=(210, 214, 228), last=(95, 110, 155)) -> np.ndarray:
+    """``(n, 3)`` uint8 colours from ``first`` (oldest) to ``last`` (newest)."""
+    t = np.linspace(0.0, 1.0, n)[:, None] if n > 1 else np.ones((n, 1))
+    return np.round((1 - t) * np.array(first) + t * np.array(last)).astype(np.uint8)
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+def joint_angles(
+    chain: dqfabrik.Chain, frames: np.ndarray, q: np.ndarray, base: np.ndarray
+) -> np.ndarray:
+    """``(S, dof)`` joint angles per trace row: ``q`` where known, else read from the frames.
+
+    A forward-stage row has no ``q`` (its base has left its place), but each joint's angle is
+    still the twist of ``offsets[j]^-1 F_{j-1}^-1 F_j`` about its axis, with ``F_{-1}`` the
+    row's (detached) base pose.
+    """
+    out = np.array(q, dtype=float, copy=True)
+    missing = np.isnan(out).any(axis=1)
+    if np.any(missing):
+        fr = frames[missing]
+        prev = np.concatenate([base[missing][:, None, :], fr[:, :-2]], axis=1)
+        rel = dq.mul(dq.conj(prev), fr[:, :-1])  # F_{j-1}^-1 F_j, j = 0..dof-1
+        local = dq.mul(dq.conj(chain.offsets[: chain.dof]), rel)
+        out[missing] = dq.angle_about_axis(local[..., :4], chain.axes)
+    return out
+
+
+@dataclass(frozen=True)
+class TraceView:
+    """One method's trace, as what the scene draws and the GUI says. ``S`` rows, ``L`` links.
+
+    Attributes:
+        method: ``"fabrik"`` or ``"ccd"``.
+        stage, iteration, attempt: ``(S,)`` from the trace.
+        attached: ``(S,)`` bool, rows that are joint configurations (not a forward stage).
+        q: ``(S, dof)`` the trace's joint angles (NaN rows for forward stages).
+        link_poses: ``(S, L, 8)`` poses of ``chain.link_names`` per row (detached rows too).
+        points: ``(S, dof + 2, 3)`` skeleton points: the base origin (where a forward stage
+            carried it), the joint origins, the tip.
+        delta: ``(S, dof)`` each joint's turn (rad) since the last row where it was known.
+        moved: ``(S,)`` index of the joint that turned most in the row (-1: none).
+        base_gap: ``(S,)`` how far the base has left its place (m): FABRIK's detached base.
+        position_error, orientation_error: ``(S,)`` m and rad.
+        answer: the row holding the answer (the best configuration over all attempts).
+        orientation: whether orientation was controlled (the text and plot leave it out if not).
+        start_label: what the start pose was, for the first step's sentence.
+    """
+
+    method: str
+    joint_names: tuple[str, ...]
+    stage: np.ndarray
+    iteration: np.ndarray
+    attempt: np.ndarray
+    attached: np.ndarray
+    q: np.ndarray
+    link_poses: np.ndarray
+    points: np.ndarray
+    delta: np.ndarray
+    moved: np.ndarray
+    base_gap: np.ndarray
+    position_error: np.ndarray
+    orientation_error: np.ndarray
+    answer: int = 0
+    orientation: bool = True
+    start_label: str = "the start pose"
+
+    @classmethod
+    def build(
+        cls,
+        chain: dqfabrik.Chain,
+        trace: dqfabrik.Trace,
+        method: str,
+        orientation: bool = True,
+        start_label: str = "the start pose",
+    ) -> TraceView:
+        """Turn ``trace`` into arrays (one vectorised pass over all rows)."""
+        frames = np.asarray(trace.frames)
+        attached = ~np.isnan(trace.q).any(axis=1)
+        base_pose = np.asarray(trace.base)
+        link_poses = chain.link_poses(frames, base_pose)
+        joints = dq.translation(frames)  # (S, dof + 1, 3): joint origins and tip
+        base = dq.translation(base_pose)[:, None, :]
+        points = np.concatenate([base, joints], axis=1)
+        base_gap = np.linalg.norm(base[:, 0], axis=-1)
+        angles = joint_angles(chain, frames, trace.q, base_pose)
+        delta = np.full_like(angles, np.nan)
+        last = np.full(chain.dof, np.nan)
+        for k in range(len(angles)):
+            delta[k] = _wrap(angles[k] - last)
+            known = ~np.isnan(angles[k])
+            last[known] = angles[k][known]
+        moved = np.full(len(angles), -1, dtype=np.intp)
+        mag = np.abs(np.nan_to_num(delta, nan=0.0))
+        has = mag.max(axis=1, initial=0.0) > 1e-9
+        moved[has] = np.argmax(mag[has], axis=1)
+        return cls(
+            method=method,
+            joint_names=chain.joint_names,
+            stage=np.asarray(trace.stage).astype(str),
+            iteration=np.asarray(trace.iteration),
+            attempt=np.asarray(trace.attempt),
+            attached=attached,
+            q=np.asarray(trace.q),
+            link_poses=link_poses,
+            points=points,
+            delta=delta,
+            moved=moved,
+            base_gap=base_gap,
+            position_error=np.asarray(trace.position_error),
+            orientation_error=np.asarray(trace.orientation_error),
+            answer=int(trace.answer),
+            orientation=orientation,
+            start_label=start_label,
+        )
+
+    def __len__(self) -> int:
+        return int(self.stage.shape[0])
+
+    def clamp(self, k: int) -> int:
+        """``k`` as a valid row index."""
+        return int(min(max(int(k), 0), len(self) - 1))
+
+    def q_at(self, k: int) -> np.ndarray:
+        """Joint angles of the last configuration at or before row ``k``."""
+        rows = np.flatnonzero(self.attached[: self.clamp(k) + 1])
+        return self.q[rows[-1]] if rows.size else self.q[np.flatnonzero(self.attached)[0]]
+
+    def iteration_rows(self) -> np.ndarray:
+        """Indices of the last configuration row of each iteration (the start row included)."""
+        rows = np.flatnonzero(self.attached)
+        it = self.iteration[rows]
+        keep = np.append(it[1:] != it[:-1], True)
+        return rows[keep]
+
+    def ghost_rows(self, upto: int, count: int) -> np.ndarray:
+        """Up to ``count`` iteration rows at or before row ``upto``, evenly spread, last kept."""
+        rows = self.iteration_rows()
+        rows = rows[rows <= self.clamp(upto)]
+        if count <= 0 or rows.size == 0:
+            return rows[:0]
+        if rows.size > count:
+            pick = np.unique(np.round(np.linspace(0, rows.size - 1, count)).astype(int))
+            rows = rows[pick]
+        return rows
+
+    def stage_rows(self, ghost_rows: np.ndarray, upto: int) -> np.ndarray:
+        """Every row (each stage) of the iterations of ``ghost_rows``, at or before ``upto``."""
+        if ghost_rows.size == 0:
+            return ghost_rows
+        its = np.unique(self.iteration[ghost_rows])
+        rows = np.flatnonzero(np.isin(self.iteration, its))
+        return rows[rows <= self.clamp(upto)]
+
+    def skeleton(self, rows: np.ndarray, fade: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """Line segments ``(N, 2, 3)`` and colours ``(N, 2, 3)`` uint8 of the rows' skeletons.
+
+        Consecutive skeleton points are joined (zero-length links skipped); the colour is the
+        stage's, faded toward light grey for older rows.
+        """
+        segs, cols = [], []
+        n = len(rows)
+        for i, k in enumerate(rows):
+            p = self.points[k]
+            a, b = p[:-1], p[1:]
+            ok = ~np.isnan(a).any(axis=1) & (np.linalg.norm(b - a, axis=1) > 1e-6)
+            colour = np.array(STAGE_COLORS.get(stage_kind(self.stage[k]), (0, 0, 0)), float)
+            if fade and n > 1:
+                age = (n - 1 - i) / (n - 1)
+                colour = colour + 0.55 * age * (FADE_TO - colour)
+            segs.append(np.stack([a[ok], b[ok]], axis=1))
+            cols.append(np.broadcast_to(colour, (int(ok.sum()), 2, 3)))
+        if not segs:
+            return np.zeros((0, 2, 3)), np.zeros((0, 2, 3), dtype=np.uint8)
+        return np.concatenate(segs), np.round(np.concatenate(cols)).astype(np.uint8)
+
+    def ghost_instances(
+        self, rows: np.ndarray, links: tuple[int, ...]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(wxyz (L', G, 4), position (L', G, 3))`` of links ``links`` in ghost rows ``rows``."""
+        poses = self.link_poses[rows][:, list(links)]  # (G, L', 8)
+        poses = np.swapaxes(poses, 0, 1)
+        return dq.rotation(poses), dq.translation(poses)
+
+    def refine_from(self, k: int) -> int | None:
+        """The iteration at which refine took over in row ``k``'s attempt (``None``: it did not,
+        up to row ``k``)."""
+        k = self.clamp(k)
+        same = np.flatnonzero(
+            (self.attempt[: k + 1] == self.attempt[k]) & (self.stage[: k + 1] == "refine")
+        )
+        return int(self.iteration[same[0]]) if same.size else None
+
+    def error_text(self, k: int) -> str:
+        """``"tip 12.3 mm and 4.5° from the target"`` for row ``k``."""
+        k = self.clamp(k)
+        ori = f" and {math.degrees(self.orientation_error[k]):.1f}°" if self.orientation else ""
+        return f"tip {self.position_error[k] * 1e3:.1f} mm{ori} from the target"
+
+    def turn_text(self, k: int) -> str:
+        """Which joint turned most in row ``k`` and by how much (empty if none did)."""
+        j = int(self.moved[self.clamp(k)])
+        if j < 0:
+            return ""
+        return (
+            f" **{self.joint_names[j]}** (joint {j + 1}, yellow dot) turned most, "
+            f"{math.degrees(self.delta[k, j]):+.1f}°."
+        )
+
+    def stage_title(self, k: int) -> str:
+        """A short name for row ``k``'s stage, e.g. ``"backward reaching"``."""
+        stage = stage_kind(self.stage[self.clamp(k)])
+        return STAGE_TITLES.get(stage, stage)
+
+    def describe(self, k: int) -> str:
+        """What row ``k`` does (markdown), citing the paper's equations."""
+        k = self.clamp(k)
+        stage = stage_kind(self.stage[k])
+        folded = str(self.stage[k]).endswith(FOLDED_SUFFIX)
+        it = int(self.iteration[k])
+        err = self.error_text(k)
+        turn = self.turn_text(k)
+        carried = " The target's whole frame is carried along (beyond the paper)." if folded else ""
+        head = f"**Step {k}/{len(self) - 1}, iteration {it}: {self.stage_title(k)}.** "
+        if stage == "start":
+            return (
+                f"**Step 0, start.** The arm at {self.start_label}; {err}. "
+                "Press Next or Play to watch the solver, one stage at a time."
+            )
+        if stage == "forward":
+            body = (
+                "Forward reaching (eq. 20-27): the end effector is put on the target (eq. 21) "
+                "and the chain hangs from it. From the tip down, each joint turns about its own "
+                "axis so that the link below it points at where the joint below used to be "
+                f"(orange skeleton).{carried} The base has left its place by "
+                f"{self.base_gap[k] * 1e3:.0f} mm (thin orange line): the backward stage brings "
+                f"it back.{turn}"
+            )
+        elif stage == "backward":
+            body = (
+                "Backward reaching (eq. 28-31): the base goes back to its place (eq. 28); from "
+                "the base up, each joint turns about its axis so that the link above it points "
+                "at where the forward stage put the next joint (eq. 29-31), within its limits "
+                f"(eq. 32-33).{carried} {err[0].upper() + err[1:]}.{turn}"
+            )
+        elif stage == "orientation":
+            body = (
+                "Orientation control (Algorithm 2, eq. 34-38): the wrist joints swing and twist "
+                "the end effector toward the target's orientation, each about its own axis. "
+                f"{err[0].upper() + err[1:]}.{turn}"
+            )
+        elif stage == "sweep":
+            body = (
+                "CCD sweep: from the last joint to the first, each joint in turn rotates by the "
+                "angle that best aligns the end effector with the target. "
+                f"{err[0].upper() + err[1:]}.{turn}"
+            )
+        elif stage == "refine":
+            since = self.refine_from(k)
+            body = (
+                f"Refine (beyond the paper) took over at iteration {since}: the method came "
+                "close or slowed down, so a damped least-squares step moves every joint at once. "
+                f"{err[0].upper() + err[1:]}.{turn}"
+            )
+        elif stage == "restart":
+            body = (
+                f"Restart (attempt {int(self.attempt[k]) + 1}): the last attempt stalled, so the "
+                f"solver starts again from a random pose inside the limits; {err}."
+            )
+        else:
+            body = err + "."
+        if k == len(self) - 1 and self.answer != k:
+            body += (
+                f" The answer shown is step {self.answer} (iteration "
+                f"{int(self.iteration[self.answer])}), the best pose over all attempts."
+            )
+        return head + body

@@ -1,0 +1,313 @@
+"""The lesson controller driven by event sequences, as a student's actions arrive (no viser).
+
+Each test plays what a person does (a drag gesture's start, updates and end; a setting
+changed; compare switched on), runs the jobs that come out the way the app's worker does, and
+asserts on what the lesson then shows.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import dqfabrik
+from app.lesson import Lesson, run_job
+from app.poses import BadPose, pose_parts
+from tests.helpers import ReferenceFK
+
+
+@pytest.fixture(scope="module")
+def puma() -> dqfabrik.Chain:
+    return dqfabrik.robots.load("puma560")
+
+
+def _run(lesson: Lesson, job) -> bool:
+    """What the worker does with a job: solve it, hand the answer back."""
+    return lesson.accept(job, run_job(lesson.chain, job))
+
+
+def _ready(chain) -> Lesson:
+    lesson = Lesson(chain)
+    assert _run(lesson, lesson.rerun())
+    return lesson
+
+
+def _path(a: np.ndarray, b: np.ndarray, n: int) -> list[np.ndarray]:
+    """Poses from ``a`` to ``b`` (positions interpolated, ``b``'s orientation)."""
+    out = []
+    for t in np.linspace(0.0, 1.0, n + 1)[1:]:
+        pose = b.copy()
+        pose[:3, 3] = (1 - t) * a[:3, 3] + t * b[:3, 3]
+        out.append(pose)
+    return out
+
+
+def _drag(lesson: Lesson, to: np.ndarray, moves: int = 5) -> tuple[np.ndarray, object]:
+    """A whole gesture toward ``to``; returns the arm's pose at the grab and the release job."""
+    grabbed = lesson.arm_q.copy()
+    lesson.gesture_start()
+    for pose in _path(lesson.target, to, moves):
+        job = lesson.gesture_update(pose)
+        assert job.kind == "follow"
+        assert _run(lesson, job)
+        assert lesson.display().following
+    return grabbed, lesson.gesture_end(to)
+
+
+def test_defaults_are_the_papers_method(puma):
+    """The lesson starts in the paper's method: no refine, no folded passes in the trace."""
+    lesson = _ready(puma)
+    assert lesson.settings.beyond is False
+    stages = set(lesson.views["fabrik"].stage.tolist())
+    assert "refine" not in stages and not any(s.endswith("-pose") for s in stages)
+    assert {"forward", "backward", "orientation"} <= stages
+
+
+def test_release_shows_a_real_convergence_from_the_grab_pose(puma):
+    """While dragging the arm follows, warm-started; on release the trace is the solve of the
+    released target from the pose the arm had when the gesture began, with its iterations."""
+    lesson = _ready(puma)
+    far = lesson.presets["far"]
+    lesson.gesture_start()
+    grabbed = lesson.arm_q.copy()
+    follows = []
+    for pose in _path(lesson.target, far, 4):
+        job = lesson.gesture_update(pose)
+        q_prev = lesson.arm_q.copy()
+        np.testing.assert_allclose(job.q0, q_prev)  # warm start: the previous move's answer
+        assert _run(lesson, job)
+        follows.append(job)
+    late = follows[-1]
+    release = lesson.gesture_end(far)
+    assert release.kind == "lesson"
+    np.testing.assert_allclose(release.q0, grabbed)
+    solved = run_job(puma, release)
+    assert not lesson.accept(late, run_job(puma, late))  # a late follow answer is dropped
+    assert lesson.accept(release, solved)
+    d = lesson.display()
+    assert not d.following and d.step == d.last_step
+    view = d.views["fabrik"]
+    res = lesson.solved["fabrik"].result
+    assert res.iterations > 0 and view.iteration[-1] == res.iterations
+    np.testing.assert_allclose(view.q[0], grabbed, atol=1e-9)  # the trace starts at the grab
+    direct = dqfabrik.solve(puma, far, q0=grabbed, **lesson.settings.solve_kwargs())
+    assert direct.iterations == res.iterations  # the same solve, not a re-solve of an answer
+    if res.converged:
+        tip = ReferenceFK(puma, dqfabrik.robots.path("puma560")).tip(res.q)
+        assert np.linalg.norm(tip[:3, 3] - far[:3, 3]) <= lesson.settings.tol + 1e-9
+
+
+def test_second_drag_starts_where_the_first_ended(puma):
+    """The next gesture's trace starts from the first gesture's answer."""
+    lesson = _ready(puma)
+    _, job = _drag(lesson, lesson.presets["far"])
+    assert _run(lesson, job)
+    first = lesson.solved["fabrik"].result.q.copy()
+    grabbed, job = _drag(lesson, lesson.presets["near"])
+    np.testing.assert_allclose(grabbed, first)
+    np.testing.assert_allclose(job.q0, first)
+
+
+def test_a_click_without_a_move_solves_nothing(puma):
+    """Grabbing and releasing the gizmo without moving keeps the trace on screen."""
+    lesson = _ready(puma)
+    _, job = _drag(lesson, lesson.presets["far"])
+    _run(lesson, job)
+    before, start = lesson.views, lesson.start_q()
+    lesson.gesture_start()
+    assert lesson.gesture_end(lesson.target.copy()) is None
+    assert lesson.views is before and not lesson.display().following
+    np.testing.assert_allclose(lesson.start_q(), start)  # a setting still re-runs from there
+
+
+def test_setting_change_reruns_from_the_same_start(puma):
+    """After a drag, ticking a setting re-runs the trace from the pose the drag began at."""
+    lesson = _ready(puma)
+    grabbed, job = _drag(lesson, lesson.presets["far"])
+    assert _run(lesson, job)
+    paper_iters = lesson.iterations("fabrik")
+    for name, value in (("beyond", True), ("limits", False), ("tol_mm", 5.0), ("max_iter", 50)):
+        change = lesson.change(name, value)
+        assert change.accepted and change.job is not None, name
+        np.testing.assert_allclose(change.job.q0, grabbed)
+        assert _run(lesson, change.job)
+        np.testing.assert_allclose(lesson.views["fabrik"].q[0], grabbed, atol=1e-9)
+        assert lesson.iterations("fabrik") > 0, name
+    assert paper_iters > 0
+    assert lesson.change("max_iter", 50).job is None  # unchanged: nothing to re-run
+
+
+def test_compare_starts_both_methods_from_one_pose_and_steps_them_together(puma):
+    """Compare: FABRIK and CCD from the same start pose, stepped by iteration, both readouts."""
+    lesson = _ready(puma)
+    grabbed, job = _drag(lesson, lesson.presets["far"])
+    assert _run(lesson, job)
+    change = lesson.change("compare", True)
+    assert _run(lesson, change.job)
+    assert set(lesson.solved) == {"fabrik", "ccd"}
+    for m in ("fabrik", "ccd"):
+        np.testing.assert_allclose(lesson.solved[m].q0, grabbed)
+        assert lesson.iterations(m) > 0
+    its = {m: lesson.iterations(m) for m in lesson.solved}
+    assert lesson.last_step() == max(its.values())
+    lesson.set_step(1)
+    d = lesson.display()
+    assert "Iteration 1/" in d.text and "FABRIK" in d.text and "CCD" in d.text
+    for m in ("fabrik", "ccd"):
+        assert d.views[m].iteration[d.rows[m]] == 1
+    assert d.plot.x_max == max(its.values())
+    # Changing the method while comparing keeps both, from the same pose.
+    change = lesson.change("method", "ccd")
+    assert change.accepted and _run(lesson, change.job)
+    for m in ("fabrik", "ccd"):
+        np.testing.assert_allclose(lesson.solved[m].q0, grabbed)
+        assert lesson.iterations(m) > 0
+
+
+def test_rejected_values_keep_the_previous_one(puma):
+    """Out-of-range or malformed values are refused with a message; nothing re-runs."""
+    lesson = _ready(puma)
+    before = lesson.settings
+    for name, value in (
+        ("tol_mm", -5),
+        ("tol_mm", 0),
+        ("tol_mm", float("nan")),
+        ("tol_mm", "abc"),
+        ("max_iter", 0),
+        ("max_iter", 2.7),
+        ("max_iter", 1e9),
+        ("orientation_tol_deg", 400),
+        ("method", "newton"),
+        ("start", "elsewhere"),
+        ("limits", "yes"),
+        ("nonsense", 1),
+    ):
+        change = lesson.change(name, value)
+        assert not change.accepted and change.message and change.job is None, (name, value)
+    assert lesson.settings == before
+
+
+def test_start_from_the_initial_pose(puma):
+    """With the start setting on the initial pose, every lesson solve starts there."""
+    lesson = _ready(puma)
+    _, job = _drag(lesson, lesson.presets["far"])
+    _run(lesson, job)
+    change = lesson.change("start", "initial")
+    np.testing.assert_allclose(change.job.q0, puma.clip(puma.default_q()))
+    _, job = _drag(lesson, lesson.presets["near"])
+    np.testing.assert_allclose(job.q0, puma.clip(puma.default_q()))
+
+
+def test_trace_shows_every_attempt_and_counts_agree(puma):
+    """A solve that restarts: the steps, the plot and the readout count the same iterations,
+    and every attempt is in the trace."""
+    lesson = _ready(puma)
+    change = lesson.change("start", "initial")
+    assert _run(lesson, change.job)
+    job = lesson.set_target(lesson.presets["near"])  # paper FABRIK restarts here
+    assert _run(lesson, job)
+    res = lesson.solved["fabrik"].result
+    assert res.attempts > 1
+    view = lesson.views["fabrik"]
+    assert int(view.iteration[-1]) == res.iterations
+    assert set(view.attempt.tolist()) == set(range(res.attempts))
+    d = lesson.display()
+    assert d.plot.x_max == res.iterations
+    assert "FABRIK restart" in d.plot.labels
+
+
+def test_reasons_for_targets_not_met(puma):
+    """Beyond reach (with the sphere), an unattainable orientation, pinned joints, budget."""
+    lesson = _ready(puma)
+    assert _run(lesson, lesson.set_target(lesson.presets["unreachable"]))
+    d = lesson.display()
+    assert d.out_of_reach and d.reasons["fabrik"].startswith("Out of reach")
+    # The far preset's position with an orientation turned upside down.
+    pose = lesson.presets["far"].copy()
+    pose[:3, :3] = pose[:3, :3] @ np.diag([1.0, -1.0, -1.0])
+    lesson.change("max_iter", 1)
+    assert _run(lesson, lesson.set_target(pose))
+    d = lesson.display()
+    assert not d.out_of_reach
+    assert "budget of 1 iterations ran out" in d.reasons["fabrik"]
+
+
+def test_orientation_reason_and_planar_arms():
+    """A SCARA holds positions only (orientation off, refused on); a position it cannot reach
+    is named; an unattainable orientation is named on a spatial arm."""
+    scara = dqfabrik.robots.load("scara")
+    lesson = _ready(scara)
+    assert lesson.planar is not None and lesson.settings.orientation is False
+    assert not lesson.change("orientation", True).accepted
+    chain = dqfabrik.robots.load("puma560")
+    lesson = _ready(chain)
+    q = chain.clip(chain.default_q() + 0.3)
+    pose = chain.fk(q)
+    # An orientation that the arm cannot take at that point within its limits: flip about x.
+    pose[:3, :3] = pose[:3, :3] @ np.diag([1.0, -1.0, -1.0])
+    lesson.change("max_iter", 60)
+    _run(lesson, lesson.set_target(pose))
+    res = lesson.solved["fabrik"].result
+    reason = lesson.display().reasons["fabrik"]
+    if not res.converged and res.position_error <= lesson.settings.tol:
+        assert "orientation is not attainable" in reason
+    assert res.converged or reason
+
+
+def test_newest_lesson_job_wins(puma):
+    """An older lesson job's answer that arrives late is not shown."""
+    lesson = _ready(puma)
+    old = lesson.set_target(lesson.presets["far"])
+    new = lesson.set_target(lesson.presets["near"])
+    assert not lesson.accept(old, run_job(puma, old))
+    assert lesson.accept(new, run_job(puma, new))
+    np.testing.assert_allclose(lesson.target, lesson.presets["near"])
+
+
+def test_steps_clamp_and_show_each_row(puma):
+    """The step moves over the trace's rows; the arm shows the row's pose, the answer at the
+    end."""
+    lesson = _ready(puma)
+    assert _run(lesson, lesson.set_target(lesson.presets["far"]))
+    last = lesson.last_step()
+    assert lesson.set_step(-4) == 0 and lesson.set_step(last + 9) == last
+    lesson.set_step(0)
+    d = lesson.display()
+    np.testing.assert_allclose(d.q["fabrik"], d.views["fabrik"].q[0])
+    assert "Step 0, start" in d.text
+    lesson.set_step(last)
+    np.testing.assert_allclose(lesson.display().q["fabrik"], lesson.solved["fabrik"].result.q)
+
+
+@pytest.mark.parametrize(
+    "wxyz, position",
+    [
+        ((1.0, 0.0, 0.0, 0.0), (float("nan"), 0.0, 0.3)),
+        ((1.0, 0.0, 0.0, 0.0), (float("inf"), 0.0, 0.3)),
+        ((0.0, 0.0, 0.0, 0.0), (0.3, 0.0, 0.3)),
+        ((1.0, 0.0, 0.0, 0.0), (0.3, 0.0)),
+        ((1.0, 0.0, 0.0), (0.3, 0.0, 0.3)),
+        ((1.0, 0.0, 0.0, 0.0), np.zeros(5_000_000)),
+        ((1.0, 0.0, 0.0, 0.0), (1e6, 0.0, 0.3)),
+        ((1.0, 0.0, 0.0, 0.0), ("a", "b", "c")),
+        ((2.0, 0.0, 0.0, 0.0), (0.3, 0.0, 0.3)),
+    ],
+)
+def test_untrusted_gizmo_poses_are_refused(puma, wxyz, position):
+    """NaN, inf, a zero or non-unit quaternion, wrong lengths, huge arrays, far positions and
+    text never become targets."""
+    lesson = Lesson(puma)
+    with pytest.raises(BadPose):
+        lesson.check_pose(wxyz, position)
+
+
+def test_near_unit_gizmo_quaternions_are_normalised(puma):
+    """A quaternion a little off unit length (float32 from the page) is normalised."""
+    lesson = Lesson(puma)
+    q = np.array([1.0, 0.2, 0.0, 0.0])
+    pose = lesson.check_pose(q / np.linalg.norm(q) * 1.01, (0.3, 0.1, 0.5))
+    wxyz, pos = pose_parts(pose)
+    assert math.isclose(float(np.linalg.norm(wxyz)), 1.0, abs_tol=1e-12)
+    np.testing.assert_allclose(pos, (0.3, 0.1, 0.5))
