@@ -220,3 +220,16 @@ def test_bad_trace_mode_is_refused():
     chain, target = _target("scara", "position")
     with pytest.raises(DQFabrikError, match="trace"):
         dqfabrik.solve(chain, target, trace="joints")
+
+
+def test_readme_joint_trace_example_runs(capsys):
+    """The README's joint-by-joint example runs and prints what its comment says."""
+    import re
+
+    from tests.helpers import ROOT
+
+    readme = (ROOT / "README.md").read_text()
+    block = re.search(r"\*\*Joint by joint\.\*\*.*?```python\n(.*?)```", readme, re.S).group(1)
+    exec(compile(block, "README.md", "exec"), {})
+    out = capsys.readouterr().out
+    assert "sweep: joint 1 turned +123.7 deg to aim [0.7 0.  0.3] at [0.2 0.3 0.3]" in out
