@@ -468,7 +468,7 @@ def run_experiment_bench(
     progress: bool = True,
 ) -> tuple[dict, dict]:
     """:func:`run_experiment` on the SCARA's Table 1 rings (``n``, default 7,200) and on
-    ``arms`` (``arm_targets_n`` full-pose FK targets each, default 1,000), paper-only and
+    ``arms`` (``arm_targets_n`` full-pose FK targets each, default 300), paper-only and
     default settings; Table 1 summaries and histograms as JSON, each run as CSV in
     ``csv_dir`` (none if ``None``)."""
     from .. import robots
@@ -476,7 +476,7 @@ def run_experiment_bench(
     from .runner import SETTINGS
 
     n = 7200 if n is None else int(n)
-    n_arm = 1000 if arm_targets_n is None else int(arm_targets_n)
+    n_arm = 300 if arm_targets_n is None else int(arm_targets_n)
     plan = [("scara", n, 0.01, None)] + [(a, n_arm, 1e-3, 1e-3) for a in arms]
     data: dict = {"machine": machine_info(), "seed": seed, "runs": {}, "csv": []}
     raw: dict = {}

@@ -340,10 +340,11 @@ def plot_experiment(data: dict, raw: dict, outdir: Path) -> list[Path]:
     for ax, key in zip(axes.flat, keys):
         h = data["runs"][key]["histograms"]
         edges = np.array(h["edges"])
+        width = np.diff(edges)
         for method in ("fabrik", "ccd"):
             s = data["runs"][key]["summary"][method]
             ax.stairs(
-                h[method],
+                np.array(h[method]) / width,  # per iteration count: the bins widen past 40
                 edges,
                 color=COLORS[method],
                 lw=1.6,
@@ -352,7 +353,7 @@ def plot_experiment(data: dict, raw: dict, outdir: Path) -> list[Path]:
         ax.set_xscale("symlog", linthresh=40)
         ax.set_title(f"{key}: {data['runs'][key]['n_targets']} targets", fontsize=9)
         ax.set_xlabel("iterations")
-        ax.set_ylabel("targets")
+        ax.set_ylabel("targets per iteration count")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
     for ax in list(axes.flat)[len(keys) :]:
