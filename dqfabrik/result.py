@@ -25,7 +25,8 @@ class Trace:
             ``"orientation"`` (the paper's Algorithm 1 and 2), or ``"forward-pose"`` and
             ``"backward-pose"`` when the target's frame is carried through both stages
             (``fold_orientation``, beyond the paper); CCD's ``"sweep"``; ``"refine"`` (the
-            optional polish, beyond the paper); ``"restart"`` (a new attempt's start).
+            optional polish, beyond the paper); ``"restart"`` (a new attempt's start). A
+            ``trace="joint"`` trace has the same names, one row per joint turn inside a stage.
         attempt: ``(S,)`` which attempt (0 = from ``q0``, then seeded restarts).
         position_error: ``(S,)`` distance from tip to target (m).
         orientation_error: ``(S,)`` angle between tip and target orientation (rad); 0 when
