@@ -102,3 +102,28 @@ def test_bad_ccd_options_are_refused(kw, word):
     chain, T = _targets("scara", 1)
     with pytest.raises(DQFabrikError, match=word):
         dqfabrik.solve(chain, T[0, :3, 3], method="ccd", **kw)
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"ccd_order": "base-first"},
+        {"ccd_aim": "classic"},
+        {"ccd_order": "base-first", "ccd_aim": "classic"},
+    ],
+)
+def test_batch_honours_the_ccd_options(kw):
+    """solve_batch and solve give the same answers with each CCD option (targets solved
+    without a restart): a faster path must not drop the option."""
+    chain, T = _targets("kuka_kr_z5", 5, seed=2)
+    batch = dqfabrik.solve_batch(chain, T, method="ccd", **kw)
+    plain = dqfabrik.solve_batch(chain, T, method="ccd")
+    checked = 0
+    for i in range(len(T)):
+        one = dqfabrik.solve(chain, T[i], method="ccd", trace="joint", **kw)  # numpy only
+        if one.attempts == 1 and batch.attempts[i] == 1:
+            np.testing.assert_allclose(batch.q[i], one.q, atol=1e-9)
+            assert batch.iterations[i] == one.iterations
+            checked += 1
+    assert checked >= 3
+    assert not np.allclose(batch.q, plain.q)  # the option changes the answers
