@@ -217,8 +217,11 @@ class Lesson:
 
     def set_target(self, pose: np.ndarray) -> Job:
         """A target from a preset, snap, the typed fields or a lone gizmo update: solve it from
-        the arm's pose now."""
+        the arm's pose now. The target on screen again (a preset clicked twice) replays the
+        lesson from its start instead of re-solving from its own answer."""
         self.dragging = False
+        if self.views and np.allclose(pose, self.target, atol=1e-12):
+            return self.rerun()
         self.origin_q = self.arm_q.copy()
         self.target = np.array(pose, dtype=float)
         return self._lesson_job()

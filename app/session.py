@@ -197,6 +197,7 @@ class Session:
             "beyond": self.ui_setup.beyond,
         }
         self._fields = fields
+        self._widgets = {**fields, "method": self.ui_setup.method, "start": sv.start}
         for name, handle in fields.items():
             handle.on_update(self._on_field(name))
         methods = {METHOD_LABELS[m]: m for m in METHODS}
@@ -242,8 +243,10 @@ class Session:
             if not change.accepted and name in self._fields:
                 kept = display_value(lesson.settings, name)
                 self._show_setting(name, kept)
-            if change.accepted and lesson.settings.compare != was_compare:
-                self._frame_camera()
+            if change.accepted:
+                self._sync_settings()
+                if lesson.settings.compare != was_compare:
+                    self._frame_camera()
         if change.job is not None:
             self._submit(change.job)
         return change.accepted
@@ -630,14 +633,18 @@ class Session:
         self.ui_target.rpy.value = rpy
 
     def _sync_settings(self) -> None:
-        """The panel shows the lesson's settings (a planar arm turns orientation off)."""
+        """The panel shows the lesson's settings (a planar arm turns orientation off; a script
+        may change them through :meth:`change`)."""
+        settings = self.lesson.settings
         for name in self._fields:
-            self._show_setting(name, display_value(self.lesson.settings, name))
+            self._show_setting(name, display_value(settings, name))
+        self._show_setting("method", METHOD_LABELS[settings.method])
+        self._show_setting("start", panel.START_LABELS[settings.start])
 
     def _show_setting(self, name: str, value: object) -> None:
         """Write ``value`` into setting ``name``'s widget; its callback (which fires at once,
         in this thread) knows it is the server's write, not a user's edit."""
-        handle = self._fields[name]
+        handle = self._widgets[name]
         if handle.value == value:
             return
         self._reverting = name

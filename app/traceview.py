@@ -66,6 +66,9 @@ def stage_kind(stage: str) -> str:
     return stage[: -len(FOLDED_SUFFIX)] if stage.endswith(FOLDED_SUFFIX) else stage
 
 
+MOVED_MIN = math.radians(0.05)
+"""A joint that turned less than this in a step did not move, for the text and the dot."""
+
 FADE_TO = np.array([205.0, 205.0, 210.0])
 """Older skeletons fade toward this light grey (not white: the background is white)."""
 
@@ -166,7 +169,7 @@ class TraceView:
             last[known] = angles[k][known]
         moved = np.full(len(angles), -1, dtype=np.intp)
         mag = np.abs(np.nan_to_num(delta, nan=0.0))
-        has = mag.max(axis=1, initial=0.0) > 1e-9
+        has = mag.max(axis=1, initial=0.0) > MOVED_MIN
         moved[has] = np.argmax(mag[has], axis=1)
         return cls(
             method=method,

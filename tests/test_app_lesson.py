@@ -256,6 +256,17 @@ def test_orientation_reason_and_planar_arms():
     assert res.converged or reason
 
 
+def test_the_same_target_again_replays_the_lesson(puma):
+    """Setting the target on screen again (a preset clicked twice) re-runs the lesson from its
+    start, not from its own answer (which would take 0 iterations)."""
+    lesson = _ready(puma)
+    assert _run(lesson, lesson.set_target(lesson.presets["far"]))
+    n, start = lesson.iterations("fabrik"), lesson.start_q()
+    job = lesson.set_target(lesson.presets["far"])
+    np.testing.assert_allclose(job.q0, start)
+    assert _run(lesson, job) and lesson.iterations("fabrik") == n > 0
+
+
 def test_newest_lesson_job_wins(puma):
     """An older lesson job's answer that arrives late is not shown."""
     lesson = _ready(puma)

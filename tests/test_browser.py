@@ -111,6 +111,49 @@ class Tab:
             "the release's solve",
         )
 
+    def mouse_drag(self, server, distance: float = 0.15, moves: int = 12) -> None:
+        """A person's drag with the mouse: press on the gizmo's arrow that shows longest on
+        screen, move ``distance`` (m) along it in ``moves`` steps 60 ms apart, release; then
+        wait for the release's solve to be drawn. Screen points come from the tab's camera."""
+        s = self.session
+        client = server.get_clients()[self.client_id]
+        w, h = self.page.viewport_size["width"], self.page.viewport_size["height"]
+        centre = np.array(s.gizmo.position)
+        arm = 0.75 * 0.22 * s.robot.size
+
+        def ends(axis: int) -> tuple[tuple[float, float], tuple[float, float]]:
+            direction = s.lesson.target[:3, axis]
+            grip = centre + arm * direction
+            return (
+                _project(client.camera, grip, w, h),
+                _project(client.camera, grip + distance * direction, w, h),
+            )
+
+        a, b = max((ends(i) for i in range(3)), key=lambda e: np.hypot(*np.subtract(*e)))
+        panel_left = w - 440  # the control panel covers the canvas's right side
+        for x, y in (a, b):
+            assert 0 < x < panel_left and 0 < y < h, f"the gizmo is off screen at {(x, y)}"
+        before = s.published[-1].seq if s.published else 0
+        self.page.mouse.move(*a)
+        self.page.mouse.down()
+        for t in np.linspace(0, 1, moves + 1)[1:]:
+            self.page.mouse.move(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
+            time.sleep(0.06)
+        self.page.mouse.up()
+        _until(
+            lambda: (
+                not s.lesson.dragging
+                and s.wait_idle(0.05)
+                and s.published
+                and s.published[-1].seq > before
+                and s.published[-1].kind == "lesson"
+            ),
+            60,
+            "the release's solve",
+        )
+        moved = np.linalg.norm(np.array(s.gizmo.position) - centre)
+        assert moved > 0.3 * distance, f"the mouse drag moved the gizmo {moved:.3f} m"
+
     def step_text(self) -> str:
         """The step sentence as the page shows it."""
         return self.page.locator(f"#{STEP_ID}").inner_text()
@@ -134,6 +177,52 @@ class Tab:
 
     def wait_text(self, text: str, timeout: float = 30.0) -> None:
         self.page.get_by_text(text).first.wait_for(timeout=timeout * 1000)
+
+
+def _project(camera, point: np.ndarray, width: int, height: int) -> tuple[float, float]:
+    """Pixel coordinates of ``point`` (m, world) in a tab of ``width`` x ``height`` whose
+    camera is ``camera`` (a pinhole with viser's vertical field of view)."""
+    pos, look, up = (
+        np.asarray(v, float) for v in (camera.position, camera.look_at, camera.up_direction)
+    )
+    fwd = (look - pos) / np.linalg.norm(look - pos)
+    right = np.cross(fwd, up)
+    right /= np.linalg.norm(right)
+    upv = np.cross(right, fwd)
+    d = np.asarray(point, float) - pos
+    t = np.tan(camera.fov / 2)
+    x = (d @ right) / (d @ fwd * t * width / height)
+    y = (d @ upv) / (d @ fwd * t)
+    return float((x + 1) / 2 * width), float((1 - y) / 2 * height)
+
+
+def _click_preset(tab: Tab, key: str, label: str) -> None:
+    """Click a preset button, as a person would, and wait for its solve to be drawn."""
+    s = tab.session
+    before = s.published[-1].seq if s.published else 0
+    tab.page.get_by_role("button", name=label, exact=True).click()
+    _until(
+        lambda: (
+            np.allclose(s.lesson.target, s.lesson.presets[key])
+            and s.wait_idle(0.05)
+            and s.published[-1].seq > before
+            and s.published[-1].kind == "lesson"
+        ),
+        60,
+        f"the {label} preset's solve",
+    )
+
+
+def _camera_settled(server, tab: Tab, timeout: float = 20.0) -> None:
+    """Wait until the tab's camera has stopped moving (it glides to a new framing)."""
+    camera = server.get_clients()[tab.client_id].camera
+    last, still = None, 0
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and still < 5:
+        now = np.array(camera.position)
+        still = still + 1 if last is not None and np.allclose(now, last, atol=1e-6) else 0
+        last = now
+        time.sleep(0.1)
 
 
 def _until(cond, timeout: float = 30.0, what: str = "condition") -> None:
@@ -228,12 +317,15 @@ def test_gui_shows_methods_and_iteration_controls(tab: Tab):
     assert _uplot_lengths(tab) is not None
 
 
-def test_drag_leaves_a_convergence_to_step_through(tab: Tab):
-    """A drag gesture, released and settled: the page shows the release's trace (not step 0 of
-    a re-solve), the readout's iterations, and a plot that runs to the last iteration."""
+def test_drag_leaves_a_convergence_to_step_through(served, tab: Tab):
+    """A mouse drag of the gizmo, released and settled: the page shows the release's trace
+    (not step 0 of a re-solve), the readout's iterations, and a plot to the last iteration;
+    the arm followed while dragging."""
     s = tab.session
-    wxyz, pos = pose_parts(s.lesson.presets["far"])
-    tab.drag_and_settle(wxyz, pos)
+    before = len(s.published)
+    tab.mouse_drag(served[0], distance=0.15)
+    kinds = [p.kind for p in s.published[before:]]
+    assert "follow" in kinds and kinds[-1] == "lesson"
     res = s.lesson.solved["fabrik"].result
     assert res.iterations > 0
     n = res.iterations
@@ -273,14 +365,15 @@ def test_bad_tolerance_is_refused_in_the_panel(tab: Tab):
     _until(lambda: box.input_value() in ("1", "1.0", "1.00"), 10, "the kept value shown")
 
 
-def test_compare_in_the_page(tab: Tab):
-    """Compare switched on in the page, then a drag: both columns in the readout with their
-    iterations, the step text stepping both methods, both curves in the plot."""
+def test_compare_in_the_page(served, tab: Tab):
+    """Compare switched on in the page, then a mouse drag: both columns in the readout with
+    their iterations, the step text stepping both methods, both curves in the plot."""
     s = tab.session
+    _click_preset(tab, "mid", "Mid")
     tab.page.locator(f"input[id='{s.ui_setup.compare._impl.uuid}']").click()
     _until(lambda: s.lesson.settings.compare and s.wait_idle(0.05), 30, "compare on")
-    wxyz, pos = pose_parts(s.lesson.presets["near"])
-    tab.drag_and_settle(wxyz, pos)
+    _camera_settled(served[0], tab)  # compare frames both arms
+    tab.mouse_drag(served[0], distance=0.2)
     its = {m: s.lesson.solved[m].result.iterations for m in ("fabrik", "ccd")}
     assert min(its.values()) > 0
     _until(
@@ -301,8 +394,16 @@ def test_restarts_are_in_the_trace_and_the_plot(tab: Tab):
     reach every attempt, the plot marks the restart, the step text names it."""
     s = tab.session
     assert s.change("start", "initial")
-    wxyz, pos = pose_parts(s.lesson.presets["near"])
-    tab.drag_and_settle(wxyz, pos)
+    tab.page.get_by_role("button", name="Near base").click()  # a preset, as a person would
+    _until(
+        lambda: (
+            np.allclose(s.lesson.target, s.lesson.presets["near"])
+            and s.wait_idle(0.05)
+            and s.published[-1].kind == "lesson"
+        ),
+        60,
+        "the preset's solve",
+    )
     res = s.lesson.solved["fabrik"].result
     assert res.attempts > 1
     view = s.lesson.views["fabrik"]
@@ -365,8 +466,16 @@ def test_screenshot_of_the_app(browser, served, tmp_path):
     t = _open(browser, served, dpr=1.0, size=(1600, 1250))
     try:
         s = t.session
-        wxyz, pos = pose_parts(s.lesson.presets["far"])
-        t.drag_and_settle(wxyz, pos)
+        t.page.get_by_role("button", name="Mid").click()
+        _until(
+            lambda: (
+                np.allclose(s.lesson.target, s.lesson.presets["mid"])
+                and s.wait_idle(0.05)
+                and s.published[-1].kind == "lesson"
+            ),
+            60,
+            "the preset's solve",
+        )
         view = s.lesson.views["fabrik"]
         forward = np.flatnonzero(~view.attached)
         k = int(forward[min(2, len(forward) - 1)])
