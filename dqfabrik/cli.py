@@ -135,7 +135,7 @@ def _kwargs(name: str, args: argparse.Namespace) -> dict:
         n = args.targets if args.subcommand == name else None
         kw = {"n": n, "seed": args.seed, "arm_targets_n": args.arm_targets, "progress": progress}
         if name == "experiment":  # its CSVs go beside the JSON
-            kw["csv_dir"] = args.json.parent if args.json is not None else DEFAULT_OUT
+            kw["csv_dir"] = Path(args.json).parent if args.json else DEFAULT_OUT
         return kw
     return {"progress": progress}
 
