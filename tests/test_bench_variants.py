@@ -9,11 +9,12 @@ import pytest
 
 import dqfabrik
 from dqfabrik import cli
-from dqfabrik.bench import joint_updates, scara_database
+from dqfabrik.bench import joint_updates, plots, scara_database
 from dqfabrik.bench.runner import SETTINGS, run_each
 from dqfabrik.bench.variants import CCD_VARIANTS, format_ccd_variants
 
 N = 24
+HAS_MATPLOTLIB = plots.matplotlib_missing() is None
 
 
 @pytest.fixture(scope="module")
@@ -21,7 +22,10 @@ def variants(tmp_path_factory):
     out = tmp_path_factory.mktemp("variants")
     path = out / "v.json"
     args = ["bench", "ccd-variants", "--targets", str(N), "--arm-targets", "2", "--quiet"]
-    assert cli.main([*args, "--json", str(path), "--no-plots"]) == 0
+    plots = ["--plots", str(out)] if HAS_MATPLOTLIB else ["--no-plots"]
+    assert cli.main([*args, "--json", str(path), *plots]) == 0
+    if HAS_MATPLOTLIB:
+        assert (out / "ccd_variants.png").read_bytes()[:4] == b"\x89PNG"
     return json.loads(path.read_text())
 
 

@@ -168,7 +168,7 @@ BENCHMARKS: dict[str, Benchmark] = {
             "sweep, classic aim, each joint update counted) beside the paper, SCARA and arms",
             run_ccd_variants,
             format_ccd_variants,
-            None,
+            "plot_ccd_variants",
         ),
     )
 }

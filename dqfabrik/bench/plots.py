@@ -10,6 +10,7 @@ from .. import dq
 
 __all__ = [
     "matplotlib_missing",
+    "plot_ccd_variants",
     "plot_circle",
     "plot_experiment",
     "plot_figure4",
@@ -361,3 +362,45 @@ def plot_experiment(data: dict, raw: dict, outdir: Path) -> list[Path]:
     fig.suptitle("Experiment: iterations per target, both methods (dqfabrik bench experiment)")
     _footer(fig, data["machine"])
     return [_save(fig, outdir / "experiment_histograms.png")]
+
+
+def plot_ccd_variants(data: dict, raw: dict, outdir: Path) -> list[Path]:
+    """Mean iterations against distance from the base for FABRIK and each CCD variant on the
+    Table 1 database, with the paper's overall means as reference lines."""
+    plt = _plt()
+    db = raw["database"]
+    r = db.distance_from_base
+    edges = np.linspace(db.r_min, db.r_max, 13)
+    mids = 0.5 * (edges[1:] + edges[:-1])
+    idx = np.clip(np.digitize(r, edges) - 1, 0, len(edges) - 2)
+    fig, ax = plt.subplots(figsize=(8.5, 4.6), layout="constrained")
+    labels = {"fabrik": "DQ FABRIK"} | {k: v["label"] for k, v in data["variants"].items()}
+    styles = {
+        "fabrik": ("tab:blue", "-o"),
+        "ccd": ("tab:orange", "-s"),
+        "ccd-base-first": ("tab:red", "-^"),
+        "ccd-classic": ("tab:orange", ":"),
+        "ccd-classic-base-first": ("tab:red", ":"),
+    }
+    for key, its in raw["iterations"].items():
+        means = [its[idx == b].mean() if np.any(idx == b) else np.nan for b in range(len(mids))]
+        color, style = styles.get(key, ("0.5", "-"))
+        overall = data["scara"][key]["mean_iterations"]
+        ax.plot(
+            mids, means, style, color=color, ms=4, lw=1.5, label=f"{labels[key]} ({overall:.2f})"
+        )
+    for key, color in (("fabrik", "tab:blue"), ("ccd", "tab:orange")):
+        value = data["paper"][f"{key}_mean_iterations"]
+        ax.axhline(value, color=color, ls="--", lw=0.9, alpha=0.7)
+        ax.text(db.r_min, value * 1.03, f"paper {LABELS[key]} {value:.2f}", fontsize=7, color=color)
+    ax.set_xlabel("distance of target from the base axis (m)")
+    ax.set_ylabel("mean iterations")
+    ax.set_title(
+        f"CCD variants on the Table 1 database ({len(r)} SCARA targets, 0.01 m, paper-only); "
+        "classic = least squares here",
+        fontsize=9,
+    )
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    _footer(fig, data["machine"])
+    return [_save(fig, outdir / "ccd_variants.png")]

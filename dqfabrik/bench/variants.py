@@ -71,9 +71,11 @@ def _quiet_progress(total: int, label: str, show: bool):
     return Progress(total, label) if show else _Quiet()
 
 
-def _scara_row(chain, fk, db, method: str, options: dict, timed_idx, progress: bool) -> dict:
+def _scara_row(
+    chain, fk, db, method: str, options: dict, timed_idx, progress: bool
+) -> tuple[dict, np.ndarray]:
     """Traced solves on every target (iterations, joint updates), untimed; times from
-    untraced ``solve()`` calls on ``timed_idx``."""
+    untraced ``solve()`` calls on ``timed_idx``. Returns the row and the iterations."""
     paper = SETTINGS["paper-only"]
     n = len(db)
     iters = np.zeros(n, dtype=np.int64)
@@ -97,7 +99,7 @@ def _scara_row(chain, fk, db, method: str, options: dict, timed_idx, progress: b
     near = db.distance_from_base
     edges = np.linspace(db.r_min, db.r_max, 5)
     bins = np.clip(np.digitize(near, edges) - 1, 0, len(edges) - 2)
-    return {
+    row = {
         "mean_iterations": round(float(iters.mean()), 4),
         "median_iterations": float(np.median(iters)),
         "mean_joint_updates": round(float(updates.mean()), 4),
@@ -115,6 +117,7 @@ def _scara_row(chain, fk, db, method: str, options: dict, timed_idx, progress: b
             "restarted_rate": [round(float(np.mean(attempts[bins == b] > 1)), 4) for b in range(4)],
         },
     }
+    return row, iters
 
 
 def run_ccd_variants(
@@ -133,9 +136,12 @@ def run_ccd_variants(
     fk = UrdfFK(robots.path("scara"), chain)
     db = scara_database(n, seed, chain=chain)
     timed_idx = np.unique(np.linspace(0, n - 1, max(1, min(n, max(20, n // 20)))).astype(int))
-    scara = {"fabrik": _scara_row(chain, fk, db, "fabrik", {}, timed_idx, progress)}
-    for key, _, options in CCD_VARIANTS:
-        scara[key] = _scara_row(chain, fk, db, "ccd", options, timed_idx, progress)
+    scara, iterations = {}, {}
+    runs = [("fabrik", "fabrik", {})] + [(k, "ccd", o) for k, _, o in CCD_VARIANTS]
+    for key, method, options in runs:
+        scara[key], iterations[key] = _scara_row(
+            chain, fk, db, method, options, timed_idx, progress
+        )
 
     n_arm = arm_targets_n if arm_targets_n is not None else max(10, n // 72)
     arm_data = {}
@@ -195,7 +201,7 @@ def run_ccd_variants(
         "machine": machine_info(),
         "seconds_total": round(time.perf_counter() - t0, 2),
     }
-    return data, {"database": db}
+    return data, {"database": db, "iterations": iterations}
 
 
 def format_ccd_variants(data: dict) -> str:
