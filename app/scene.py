@@ -326,12 +326,14 @@ class TrailLayer:
     def __init__(self, target: Target, robot: Robot, name: str = "/trails") -> None:
         self.root = target.scene.add_frame(name, show_axes=False)
         self.paths: dict[str, list[np.ndarray]] = {}
+        # Colours as an array from the start: a node created with one colour tuple keeps
+        # drawing grey after per-segment colours are set (seen in viser 1.1.1's client).
         self.lines = {
             m: target.scene.add_line_segments(
                 f"{name}/{m}",
                 np.zeros((1, 2, 3)),
-                c,
-                thickness=3.0,
+                np.broadcast_to(np.array(c, np.uint8), (1, 2, 3)).copy(),
+                thickness=4.0,
                 thickness_units="screen",
                 visible=False,
             )

@@ -493,20 +493,23 @@ class Session:
 
     def _circle_step(self, run: int) -> None:
         """Worker job: the circle demo, point by point, both methods, with trails."""
-        with self.lock:
+        with self.lock, self.target.atomic():
             lesson, scene = self.lesson, self._scene
             if lesson is None or scene is None or self._circle != run:
                 return
             chain = lesson.chain
             step = panel.SPACINGS[self.ui_circle.spacing.value]
             targets = circle_targets(chain, lesson.target[:3, :3], step)
+            tip = chain.fk(lesson.arm_q)[:3, 3]
+            # Start at the circle's point nearest the tip, so the first leg is short.
+            first = int(np.argmin(np.linalg.norm(targets[:-1, :3, 3] - tip, axis=1)))
+            targets = np.concatenate([np.roll(targets[:-1], -first, axis=0), targets[[first]]])
             scene.trails.clear()
             scene.trails.set_targets(targets[:, :3, 3])
             q = {m: lesson.arm_q.copy() for m in METHODS}
             settings = lesson.settings
-            tips = chain.fk(lesson.arm_q)[:3, 3]
             for m in METHODS:
-                scene.trails.extend(m, tips[None])
+                scene.trails.extend(m, tip[None])
         totals = {m: 0 for m in METHODS}
         for i, pose in enumerate(targets):
             if self._circle != run or self._closed:
@@ -517,7 +520,9 @@ class Session:
                 q[m] = res.q
                 totals[m] += res.iterations
                 answers[m] = res
-            with self.lock:
+            # Points and colours of a trail change together, in one batch: a frame drawn
+            # between them would show segments without their colours.
+            with self.lock, self.target.atomic():
                 if self.lesson is not lesson or self._scene is not scene:
                     return
                 for m, res in answers.items():
