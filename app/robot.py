@@ -1,16 +1,25 @@
 """Robots for the visualiser: which URDF, its chain, its meshes, and the joint mapping.
 
-No viser import. A :class:`RobotSpec` names a URDF (a shipped robot or a file) and an optional
-tip link; :func:`load_robot` turns it into a :class:`Robot`: the solver's chain, one simplified
-mesh per chain link for the ghosts, and the map from the chain's joint vector to the
-configuration yourdfpy (and so ``ViserUrdf``) expects. Meshes referenced as ``package://`` or
-relative paths are resolved next to the URDF; nothing is fetched from the network.
+No viser import. A :class:`RobotSpec` names a URDF (a shipped robot or a file), optional base and
+tip links and the package folders its meshes may use; :func:`load_robot` turns it into a
+:class:`Robot`: the solver's chain, one simplified mesh per chain link for the ghosts, and the
+map from the chain's joint vector to the configuration yourdfpy (and so ``ViserUrdf``) expects.
+
+Mesh files are untrusted input (what is read is drawn in every browser tab), so
+:func:`resolve_mesh_path` reads only regular files inside the URDF's folder or inside a package
+folder the user named (``--package-dir NAME=PATH``, or a folder ``NAME`` in one of the
+``ROS_PACKAGE_PATH`` folders). ``../`` escapes, ``file://`` and absolute paths elsewhere, and
+symlinks that lead out are refused. A mesh that cannot be read (broken, empty, an unsupported
+format, a text file) is skipped: each refusal is one warning naming the file and the link, and
+the robot still shows. Nothing is fetched from the network.
 """
 
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
@@ -18,13 +27,17 @@ import numpy as np
 import trimesh
 
 import dqfabrik
+from dqfabrik.urdf import load_urdf
 
 __all__ = [
     "GHOST_MAX_FACES",
+    "MAX_MESH_BYTES",
+    "MeshRefused",
     "Robot",
     "RobotSpec",
     "load_robot",
     "load_urdf_with_meshes",
+    "parse_package_dirs",
     "resolve_mesh_path",
     "shipped_specs",
     "simplify",
@@ -34,15 +47,23 @@ __all__ = [
 GHOST_MAX_FACES = 600
 """A link's ghost mesh above this many triangles is simplified (hull, then vertex clustering)."""
 
+MAX_MESH_BYTES = 200 * 2**20
+"""A mesh file larger than this is not read (the biggest vendor meshes are a few tens of MB)."""
+
+_log = logging.getLogger(__name__)
+
 
 @dataclass(frozen=True)
 class RobotSpec:
-    """A robot to show: its dropdown label, URDF path and optional tip link."""
+    """A robot to show: its dropdown label, URDF path, optional base and tip links, and the
+    package folders (``(name, folder)`` pairs) that its ``package://`` meshes may be read from."""
 
     label: str
     path: Path
     tip_link: str | None = None
     shipped: bool = False
+    base_link: str | None = None
+    packages: tuple[tuple[str, Path], ...] = field(default=())
 
 
 def shipped_specs() -> list[RobotSpec]:
@@ -52,11 +73,17 @@ def shipped_specs() -> list[RobotSpec]:
     return [RobotSpec(n, dqfabrik.robots.path(n), shipped=True) for n in names]
 
 
-def spec_from_arg(robot: str | None, tip_link: str | None = None) -> RobotSpec:
+def spec_from_arg(
+    robot: str | None,
+    tip_link: str | None = None,
+    base_link: str | None = None,
+    packages: Sequence[tuple[str, Path]] = (),
+) -> RobotSpec:
     """The spec for ``--robot``: a shipped name, or a path to a URDF file."""
     if robot is None:
         robot = dqfabrik.robots.DEFAULT
-    if robot in dqfabrik.robots.names() and tip_link is None:
+    default = tip_link is None and base_link is None
+    if robot in dqfabrik.robots.names() and default:
         return RobotSpec(robot, dqfabrik.robots.path(robot), shipped=True)
     path = Path(robot)
     if not path.is_file():
@@ -67,53 +94,217 @@ def spec_from_arg(robot: str | None, tip_link: str | None = None) -> RobotSpec:
             raise dqfabrik.DQFabrikError(
                 f"--robot {robot!r} is neither a shipped robot ({shipped}) nor a URDF file"
             )
-    label = path.stem if tip_link is None else f"{path.stem} (tip {tip_link})"
-    return RobotSpec(label, path.resolve(), tip_link=tip_link)
+    parts = [f"base {base_link}"] if base_link is not None else []
+    parts += [f"tip {tip_link}"] if tip_link is not None else []
+    label = path.stem + (f" ({', '.join(parts)})" if parts else "")
+    pkgs = tuple((name, Path(folder).resolve()) for name, folder in packages)
+    return RobotSpec(label, path.resolve(), tip_link=tip_link, base_link=base_link, packages=pkgs)
 
 
-def resolve_mesh_path(fname: str, urdf_dir: Path) -> str:
-    """The local file a URDF mesh reference points at (``package://pkg/x``, ``file://``, relative).
+def parse_package_dirs(values: Iterable[str]) -> tuple[tuple[str, Path], ...]:
+    """``--package-dir NAME=PATH`` values as ``(name, folder)`` pairs; ``DQFabrikError`` on a
+    malformed value or a folder that does not exist."""
+    out: dict[str, Path] = {}
+    for value in values:
+        name, sep, folder = value.partition("=")
+        if not sep or not name or not folder or "/" in name:
+            raise dqfabrik.DQFabrikError(
+                f"--package-dir {value!r}: expected NAME=PATH (for meshes named package://NAME/...)"
+            )
+        path = Path(folder).expanduser()
+        if not path.is_dir():
+            raise dqfabrik.DQFabrikError(f"--package-dir {value!r}: {folder} is not a folder")
+        out[name] = path.resolve()
+    return tuple(out.items())
 
-    ``package://pkg/rest`` is looked up, for the URDF's folder and each of its parents, as
-    ``<folder>/pkg/rest``, ``<folder>/rest`` and (if the folder is named ``pkg``)
-    ``<folder>/rest``. When no candidate exists the first one is returned (yourdfpy then
-    reports the missing file and skips the mesh).
+
+class MeshRefused(dqfabrik.DQFabrikError):
+    """A mesh reference that is not read: outside the allowed folders, missing or not a file."""
+
+
+def _ros_package(name: str) -> Path | None:
+    """Folder of package ``name`` on ``ROS_PACKAGE_PATH`` (``F/name`` or ``F`` named ``name``)."""
+    for entry in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
+        if not entry:
+            continue
+        folder = Path(entry).expanduser()
+        for candidate in (folder / name, folder):
+            if candidate.name == name and candidate.is_dir():
+                return candidate.resolve()
+    return None
+
+
+def resolve_mesh_path(
+    fname: str, urdf_dir: Path, packages: Sequence[tuple[str, Path]] = ()
+) -> Path:
+    """The regular file a URDF mesh reference points at, or :class:`MeshRefused` saying why.
+
+    ``package://NAME/rest`` is read from the folder the user gave for ``NAME`` (``packages``,
+    then ``ROS_PACKAGE_PATH``), else from ``urdf_dir/NAME/rest`` or ``urdf_dir/rest``. Relative
+    paths are taken from ``urdf_dir``; absolute and ``file://`` paths are accepted only when they
+    lie inside ``urdf_dir`` or a named package folder. The check is made on the path with every
+    symlink followed, so ``..`` and symlinks cannot lead out.
     """
     urdf_dir = Path(urdf_dir).resolve()
-    if fname.startswith("file://"):
-        fname = fname[len("file://") :]
-    if not fname.startswith("package://"):
-        path = Path(fname)
-        return str(path if path.is_absolute() else urdf_dir / path)
-    pkg, _, rest = fname[len("package://") :].partition("/")
-    candidates: list[Path] = []
-    for folder in [urdf_dir, *list(urdf_dir.parents)[:4]]:
-        candidates.append(folder / pkg / rest)
-        candidates.append(folder / rest)
-    for path in candidates:
-        if path.is_file():
-            return str(path)
-    return str(candidates[0])
+    named = dict(packages)
+    roots = [urdf_dir, *(Path(p).resolve() for p in named.values())]
+    if fname.startswith("package://"):
+        pkg, _, rest = fname[len("package://") :].partition("/")
+        base = Path(named[pkg]) if pkg in named else _ros_package(pkg)
+        if base is not None:
+            roots.append(base.resolve())
+            candidates = [base / rest]
+        else:
+            candidates = [urdf_dir / pkg / rest, urdf_dir / rest]
+            if not any(c.exists() for c in candidates):
+                raise MeshRefused(
+                    f"package '{pkg}' is not known: name its folder with --package-dir "
+                    f"{pkg}=PATH (or put its parent folder on ROS_PACKAGE_PATH)"
+                )
+    else:
+        rest = fname[len("file://") :] if fname.startswith("file://") else fname
+        candidates = [urdf_dir / rest]  # an absolute rest replaces urdf_dir
+    path = next((c for c in candidates if c.exists()), candidates[0])
+    real = path.resolve()
+    if not any(real.is_relative_to(root) for root in roots):
+        raise MeshRefused(
+            f"{real} is outside the URDF's folder {urdf_dir} and the named package folders"
+        )
+    if not real.exists():
+        raise MeshRefused(f"{real} does not exist")
+    if not real.is_file():
+        raise MeshRefused(f"{real} is not a regular file")
+    size = real.stat().st_size
+    if size > MAX_MESH_BYTES:
+        raise MeshRefused(f"{real} has {size / 2**20:.0f} MiB, over {MAX_MESH_BYTES >> 20} MiB")
+    return real
 
 
-def load_urdf_with_meshes(path: Path):
-    """A fresh ``yourdfpy.URDF`` with its visual scene (each ``ViserUrdf`` needs its own:
-    ``update_cfg`` mutates it)."""
+@lru_cache(maxsize=256)
+def _mesh_problem(path: str, mtime_ns: int, size: int) -> str | None:
+    """Why trimesh cannot give triangles from ``path`` (None: it can). Cached per file version."""
+    del mtime_ns, size  # part of the cache key only
+    try:
+        loaded = trimesh.load(path, force="scene", ignore_broken=True)
+    except Exception as exc:  # any loader failure, ImportError of an optional one included
+        text = str(exc).splitlines()[0][:120] if str(exc) else ""
+        name = type(exc).__name__
+        return text if text.startswith(name) else f"{name}: {text}".rstrip(": ")
+    meshes = [g for g in loaded.geometry.values() if isinstance(g, trimesh.Trimesh)]
+    if not any(len(m.faces) for m in meshes):
+        return "no triangles in it"
+    if not all(np.all(np.isfinite(m.vertices)) for m in meshes):
+        return "NaN or inf vertices"
+    return None
+
+
+_warned: set[tuple[str, str]] = set()
+
+
+def _warn_once(message: str, key: tuple[str, str]) -> None:
+    """Log ``message`` once per process (every tab loads the URDF again)."""
+    if key not in _warned:
+        _warned.add(key)
+        _log.warning(message)
+
+
+def _mesh_handler(urdf_path: Path, robot: object, packages: Sequence[tuple[str, Path]]):
+    """A yourdfpy ``filename_handler``: the checked file, or ``""`` (yourdfpy skips the mesh)."""
+    links: dict[str, list[str]] = {}
+    for link in robot.links:
+        for visual in link.visuals:
+            mesh = visual.geometry.mesh if visual.geometry is not None else None
+            if mesh is not None and mesh.filename:
+                links.setdefault(mesh.filename, []).append(link.name)
+
+    def handler(fname: str) -> str:
+        where = f"{urdf_path}: link {', '.join(repr(n) for n in links.get(fname, ['?']))}"
+        try:
+            path = resolve_mesh_path(fname, urdf_path.parent, packages)
+        except MeshRefused as exc:
+            _warn_once(f"{where}: mesh {fname!r} not read: {exc}", (str(urdf_path), fname))
+            return ""
+        stat = path.stat()
+        problem = _mesh_problem(str(path), stat.st_mtime_ns, stat.st_size)
+        if problem is not None:
+            _warn_once(f"{where}: mesh {path} skipped: {problem}", (str(urdf_path), fname))
+            return ""
+        return str(path)
+
+    return handler
+
+
+def _subtree(robot: object, base: str) -> object:
+    """A copy of a yourdfpy ``Robot`` with only ``base`` and what hangs below it."""
     import yourdfpy
 
-    path = Path(path)
+    keep = {base}
+    joints = []
+    grew = True
+    while grew:  # the tree is checked (no cycles), so this adds each joint once
+        grew = False
+        for j in robot.joints:
+            if j.parent in keep and j.child not in keep:
+                keep.add(j.child)
+                joints.append(j)
+                grew = True
+    return yourdfpy.Robot(
+        name=robot.name,
+        links=[link for link in robot.links if link.name in keep],
+        joints=[j for j in robot.joints if j in joints],
+        materials=robot.materials,
+    )
+
+
+_OPTIONS_BY_PATH: dict[Path, RobotSpec] = {}
+"""The last spec loaded per URDF path, for callers that pass a path (see load_urdf_with_meshes)."""
+
+
+def load_urdf_with_meshes(source: Path | RobotSpec):
+    """A fresh ``yourdfpy.URDF`` with its visual scene (each ``ViserUrdf`` needs its own:
+    ``update_cfg`` mutates it), cut to the subtree below the spec's base link.
+
+    ``source`` is the :class:`RobotSpec` (preferred) or its URDF path, which then uses the base
+    link and package folders of the spec last loaded for that path. Meshes pass the checks of
+    :func:`resolve_mesh_path` and a trial load; if yourdfpy still fails on them, the robot is
+    loaded without meshes, with a warning. ``DQFabrikError`` if the URDF itself is unusable.
+    """
+    import yourdfpy
+
+    if isinstance(source, RobotSpec):
+        spec = source
+    else:
+        path = Path(source).resolve()
+        spec = _OPTIONS_BY_PATH.get(path, RobotSpec(path.stem, path))
+    path = Path(spec.path)
+    robot = load_urdf(path).robot  # checked: names, numbers, no cycles
+    if spec.base_link is not None:
+        robot = _subtree(robot, spec.base_link)
+    else:
+        roots = {link.name for link in robot.links} - {j.child for j in robot.joints}
+        if len(roots) > 1:  # ViserUrdf draws one tree: the chain's (the loader names the roots)
+            robot = _subtree(robot, dqfabrik.Chain.from_urdf(path).base_link)
     logger = logging.getLogger("yourdfpy")
     level = logger.level
-    logger.setLevel(logging.CRITICAL)  # a missing mesh is skipped, not an error here
+    logger.setLevel(logging.CRITICAL)  # skipped meshes are reported by the handler above
     try:
-        return yourdfpy.URDF.load(
-            str(path),
-            build_scene_graph=True,
-            load_meshes=True,
-            build_collision_scene_graph=False,
-            load_collision_meshes=False,
-            filename_handler=lambda fname: resolve_mesh_path(fname, path.parent),
-        )
+        try:
+            return yourdfpy.URDF(
+                robot=robot,
+                build_scene_graph=True,
+                load_meshes=True,
+                build_collision_scene_graph=False,
+                load_collision_meshes=False,
+                filename_handler=_mesh_handler(path, robot, spec.packages),
+            )
+        except Exception as exc:  # a mesh that passed the trial load and still broke yourdfpy
+            _warn_once(f"{path}: meshes not shown: {type(exc).__name__}: {exc}", (str(path), "*"))
+            try:
+                return yourdfpy.URDF(robot=robot, build_scene_graph=True, load_meshes=False)
+            except Exception as exc2:
+                raise dqfabrik.DQFabrikError(
+                    f"{path}: cannot build the robot's scene: {type(exc2).__name__}: {exc2}"
+                ) from exc2
     finally:
         logger.setLevel(level)
 
@@ -135,8 +326,11 @@ def _link_meshes(urdf, link_names: tuple[str, ...]) -> dict[str, trimesh.Trimesh
         parts.setdefault(link, []).append(m)
     out = {}
     for link, meshes in parts.items():
-        merged = trimesh.util.concatenate(meshes) if len(meshes) > 1 else meshes[0]
-        out[link] = simplify(merged, GHOST_MAX_FACES)
+        try:
+            merged = trimesh.util.concatenate(meshes) if len(meshes) > 1 else meshes[0]
+            out[link] = simplify(merged, GHOST_MAX_FACES)
+        except Exception as exc:  # degenerate geometry (qhull refuses it): no ghost mesh
+            _log.warning(f"link '{link}': no ghost mesh: {type(exc).__name__}: {exc}")
     return out
 
 
@@ -220,11 +414,14 @@ def shoulder(chain: dqfabrik.Chain) -> np.ndarray:
 @lru_cache(maxsize=16)
 def load_robot(spec: RobotSpec) -> Robot:
     """Load ``spec`` (cached: a robot is loaded once and shared, read-only, by all clients)."""
-    if spec.shipped and spec.tip_link is None:
+    if spec.shipped and spec.tip_link is None and spec.base_link is None:
         chain = dqfabrik.robots.load(spec.label)
     else:
-        chain = dqfabrik.Chain.from_urdf(spec.path, tip_link=spec.tip_link)
-    urdf = load_urdf_with_meshes(spec.path)
+        chain = dqfabrik.Chain.from_urdf(
+            spec.path, base_link=spec.base_link, tip_link=spec.tip_link
+        )
+    _OPTIONS_BY_PATH[Path(spec.path).resolve()] = spec
+    urdf = load_urdf_with_meshes(spec)
     meshes = _link_meshes(urdf, chain.link_names)
     # Links fixed to the base never move: no ghost for them.
     links = tuple(

@@ -10,7 +10,14 @@ import trimesh
 
 import dqfabrik
 from app import robot as app_robot
-from app.robot import RobotSpec, load_robot, resolve_mesh_path, simplify, spec_from_arg
+from app.robot import (
+    MeshRefused,
+    RobotSpec,
+    load_robot,
+    resolve_mesh_path,
+    simplify,
+    spec_from_arg,
+)
 
 DATA = Path(__file__).resolve().parent / "data"
 
@@ -60,19 +67,27 @@ def mesh_arm(tmp_path: Path) -> Path:
 
 
 def test_resolve_package_relative_and_file_paths(mesh_arm: Path):
-    """package://, relative and file:// mesh references resolve to the files next to the URDF."""
+    """package:// (a named package), relative and file:// references inside it resolve."""
     urdf_dir = mesh_arm.parent
-    ball = mesh_arm.parent.parent / "meshes" / "ball.stl"
-    assert Path(resolve_mesh_path("package://mesh_arm/meshes/ball.stl", urdf_dir)) == ball
-    assert Path(resolve_mesh_path("../meshes/ball.stl", urdf_dir)).resolve() == ball
-    assert Path(resolve_mesh_path(f"file://{ball}", urdf_dir)) == ball
-    # A missing package file comes back as a path (yourdfpy reports it and skips the mesh).
-    assert resolve_mesh_path("package://nope/x.stl", urdf_dir).endswith("x.stl")
+    pkg = mesh_arm.parent.parent
+    ball = pkg / "meshes" / "ball.stl"
+    packages = (("mesh_arm", pkg),)
+    assert resolve_mesh_path("package://mesh_arm/meshes/ball.stl", urdf_dir, packages) == ball
+    assert resolve_mesh_path("../meshes/ball.stl", urdf_dir, packages) == ball
+    assert resolve_mesh_path(f"file://{ball}", urdf_dir, packages) == ball
+    # Not named: the package folder above the URDF is not searched.
+    with pytest.raises(MeshRefused, match="--package-dir mesh_arm=PATH"):
+        resolve_mesh_path("package://mesh_arm/meshes/ball.stl", urdf_dir)
+    with pytest.raises(MeshRefused, match="outside"):
+        resolve_mesh_path("../meshes/ball.stl", urdf_dir)
+    with pytest.raises(MeshRefused, match="does not exist"):
+        resolve_mesh_path("package://mesh_arm/meshes/nope.stl", urdf_dir, packages)
 
 
 def test_load_mesh_urdf_gives_ghost_meshes_and_joint_map(mesh_arm: Path):
     """A URDF with package:// meshes loads: ghosts for moving links, simplified; cfg mapped."""
-    rob = load_robot(spec_from_arg(str(mesh_arm)))
+    spec = spec_from_arg(str(mesh_arm), packages=[("mesh_arm", mesh_arm.parent.parent)])
+    rob = load_robot(spec)
     chain = rob.chain
     assert chain.joint_names == ("j1", "j2", "j3")
     names = [chain.link_names[i] for i in rob.ghost_links]
