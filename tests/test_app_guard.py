@@ -1,0 +1,224 @@
+"""The websocket guard, through a live ``python -m app`` and raw websocket clients: oversized
+messages refused with the server's memory unchanged, foreign origins refused, same-origin and
+Origin-less clients accepted, malformed messages end only their own connection."""
+
+from __future__ import annotations
+
+import re
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import msgspec
+import pytest
+import viser
+from websockets.exceptions import ConnectionClosed, InvalidStatus
+from websockets.sync.client import connect
+
+from app import guard
+
+ROOT = Path(__file__).resolve().parent.parent
+SUBPROTOCOLS = [f"viser-v{viser.__version__}"]
+START_SECONDS = 120  # hang detectors, not speed tests
+MiB = 2**20
+
+
+class Server:
+    """A ``python -m app --port 0`` subprocess: its port, pid and stderr so far."""
+
+    def __init__(self, tmp: Path) -> None:
+        self.log = tmp / "server.err"
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "app", "--port", "0"],
+            cwd=ROOT,
+            stdout=subprocess.PIPE,
+            stderr=self.log.open("w"),
+            text=True,
+        )
+        deadline = time.monotonic() + START_SECONDS
+        line = ""
+        while "dqfabrik app:" not in line:
+            line = self.proc.stdout.readline()
+            assert line or self.proc.poll() is None, self.stderr()
+            assert time.monotonic() < deadline, "the app did not start"
+        self.port = int(re.search(r"127\.0\.0\.1:(\d+)", line).group(1))
+        self.url = f"ws://127.0.0.1:{self.port}"
+
+    def stderr(self) -> str:
+        return self.log.read_text()
+
+    def memory_mib(self) -> tuple[float, float]:
+        """(resident, peak resident) memory of the server process, MiB."""
+        status = Path(f"/proc/{self.proc.pid}/status").read_text()
+        values = dict(re.findall(r"^(VmRSS|VmHWM):\s+(\d+) kB", status, re.M))
+        return int(values["VmRSS"]) / 1024, int(values["VmHWM"]) / 1024
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def stop(self) -> None:
+        self.proc.terminate()
+        try:
+            self.proc.wait(10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait(10)
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    srv = Server(tmp_path_factory.mktemp("guard"))
+    yield srv
+    srv.stop()
+
+
+def opens_a_session(url: str, **kwargs) -> bool:
+    """Connect like viser's client and receive the first message of the scene."""
+    with connect(url, subprotocols=SUBPROTOCOLS, open_timeout=30, **kwargs) as ws:
+        return len(ws.recv(timeout=30)) > 0
+
+
+def raw_handshake(port: int, host: str, origin: str | None) -> int:
+    """The HTTP status of a websocket handshake sent by hand (any Host header we like)."""
+    lines = [
+        "GET / HTTP/1.1",
+        f"Host: {host}",
+        "Upgrade: websocket",
+        "Connection: Upgrade",
+        "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==",
+        "Sec-WebSocket-Version: 13",
+        f"Sec-WebSocket-Protocol: {SUBPROTOCOLS[0]}",
+    ]
+    if origin is not None:
+        lines.append(f"Origin: {origin}")
+    with socket.create_connection(("127.0.0.1", port), timeout=30) as sock:
+        sock.sendall(("\r\n".join(lines) + "\r\n\r\n").encode())
+        return int(sock.recv(200).split()[1])
+
+
+def test_scripts_and_same_origin_pages_are_accepted(server):
+    """No Origin (a script) and the server's own Origin open a session."""
+    assert opens_a_session(server.url)
+    assert opens_a_session(server.url, origin=f"http://127.0.0.1:{server.port}")
+    assert opens_a_session(
+        f"ws://localhost:{server.port}", origin=f"http://localhost:{server.port}"
+    )
+
+
+@pytest.mark.parametrize(
+    "origin", ["http://evil.example", "http://127.0.0.1:1", "null", "file://", "ftp://127.0.0.1"]
+)
+def test_foreign_origin_is_refused(server, origin):
+    """A page from any other origin cannot open a session: HTTP 403 before the handshake."""
+    with pytest.raises(InvalidStatus) as info:
+        opens_a_session(server.url, origin=origin)
+    assert info.value.response.status_code == 403
+    assert "refused a websocket from 127.0.0.1" in server.stderr()
+
+
+def test_dns_rebinding_host_is_refused(server):
+    """A foreign name that resolves to us (DNS rebinding) is refused even with a matching Origin;
+    this machine's names and addresses are fine."""
+    port = server.port
+    assert raw_handshake(port, f"evil.example:{port}", f"http://evil.example:{port}") == 403
+    assert raw_handshake(port, f"evil.example:{port}", None) == 403
+    assert raw_handshake(port, f"localhost:{port}", f"http://localhost:{port}") == 101
+    assert raw_handshake(port, f"127.0.0.1:{port}", None) == 101
+
+
+@pytest.mark.parametrize(
+    "payload",
+    [
+        b"\xc1\xff\x00 not msgpack",
+        "a text frame",
+        msgspec.msgpack.encode({"type": "NoSuchMessage"}),
+        msgspec.msgpack.encode([1, 2, 3]),
+        msgspec.msgpack.encode({"type": "TransformControlsUpdateMessage", "name": 5}),
+    ],
+    ids=["garbage", "text", "unknown_type", "not_a_map", "wrong_fields"],
+)
+def test_malformed_message_ends_only_its_connection(server, payload):
+    """The sender is disconnected (or ignored) with one log line; the server keeps serving."""
+    with connect(server.url, subprotocols=SUBPROTOCOLS, open_timeout=30) as ws:
+        ws.send(payload)
+        try:
+            while True:
+                ws.recv(timeout=3)
+        except (ConnectionClosed, TimeoutError):
+            pass
+    assert server.alive()
+    assert opens_a_session(server.url)
+    assert "Traceback" not in server.stderr()
+
+
+def test_oversized_message_is_refused_and_memory_stays_low(server):
+    """A gizmo update with 5 million floats (43 MiB) is refused at its header: code 1009, the
+    server's peak memory barely moves (without the guard it rose by about 330 MiB), and other
+    sessions still open."""
+    big = msgspec.msgpack.encode(
+        {
+            "type": "TransformControlsUpdateMessage",
+            "name": "/target",
+            "wxyz": [1.0, 0.0, 0.0, 0.0],
+            "position": [0.1] * 5_000_000,
+        }
+    )
+    assert len(big) > 40 * MiB
+    _, peak_before = server.memory_mib()
+    code = None
+    with connect(server.url, subprotocols=SUBPROTOCOLS, open_timeout=30) as ws:
+        try:
+            ws.send(big)
+            while True:
+                ws.recv(timeout=30)
+        except ConnectionClosed as exc:
+            code = exc.rcvd.code if exc.rcvd is not None else None
+    assert code == 1009
+    time.sleep(0.5)
+    rss_after, peak_after = server.memory_mib()
+    print(f"server memory: peak {peak_before:.0f} -> {peak_after:.0f} MiB, now {rss_after:.0f}")
+    assert peak_after - peak_before < 20
+    assert server.alive() and opens_a_session(server.url)
+
+
+# --------------------------------------------------------------------------------------
+# the header rules themselves
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("headers", "refused"),
+    [
+        ({"Host": "127.0.0.1:8080"}, False),
+        ({"Host": "[::1]:8080", "Origin": "http://[::1]:8080"}, False),
+        ({"Host": "192.168.1.7:8080", "Origin": "http://192.168.1.7:8080"}, False),
+        ({"Host": "localhost", "Origin": "http://localhost:80"}, False),
+        ({"Host": "localhost:443", "Origin": "https://localhost"}, False),
+        ({"Host": "LOCALHOST:8080", "Origin": "http://localhost:8080"}, False),
+        ({"Host": "127.0.0.1:8080", "Origin": "http://127.0.0.1:8081"}, True),
+        ({"Host": "127.0.0.1:8080", "Origin": "https://127.0.0.1:8080/x"}, True),
+        ({"Host": "127.0.0.1:8080", "Origin": "chrome-extension://abc"}, True),
+        ({"Host": "evil.example:8080"}, True),
+        ({"Host": "127.0.0.1:notaport"}, True),
+        ({}, True),
+    ],
+)
+def test_refusal_rules(headers, refused):
+    """Host must be this machine (address, localhost, own name); Origin, if any, that host."""
+    assert (guard.refusal(headers) is not None) == refused, guard.refusal(headers)
+
+
+def test_allowed_host_names():
+    """A name given to install() (--allow-host) is accepted as this machine's."""
+    headers = {"Host": "robots.example.org", "Origin": "https://robots.example.org"}
+    assert guard.refusal(headers) is not None
+    assert guard.refusal(headers, hosts=["robots.example.org"]) is None
+
+
+def test_guard_is_installed_for_the_app():
+    """Importing the app guards every viser server it starts."""
+    import app.__main__  # noqa: F401
+
+    assert guard.installed()
