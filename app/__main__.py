@@ -15,7 +15,9 @@ Nothing is fetched from the internet, by the server or the page.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import viser
 
@@ -81,7 +83,8 @@ def _port(text: str) -> int:
 
 def main(argv: list[str] | None = None) -> None:
     """Parse the command line and serve until interrupted; bad arguments exit with code 2."""
-    parser = _Parser(prog="python -m app", description=__doc__.split("\n")[0])
+    prog = "dqfabrik-app" if Path(sys.argv[0]).name == "dqfabrik-app" else "python -m app"
+    parser = _Parser(prog=prog, description=__doc__.split("\n")[0])
     parser.add_argument(
         "--robot", default=None, help="a shipped robot name or a URDF file (default: puma560)"
     )
