@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+import tempfile
 import textwrap
 import time
 from collections.abc import Sequence
@@ -18,6 +20,12 @@ __all__ = ["main"]
 DEFAULT_OUT = Path("bench-out")
 DEFAULT_TABLE1_TARGETS = 7200
 DEFAULT_PEER_TARGETS = 100
+MAX_TARGETS = 1_000_000
+"""Ceiling on every target count: a million targets already take hours and gigabytes."""
+BYTES_PER_TARGET = 3000
+"""Peak memory per Table 1 target, measured (121 MB at 240 targets, 141 MB at 7,200)."""
+MIN_TABLE1_TARGETS = 24
+"""Table 1 spreads its targets over 24 rings of distance from the base: at least one each."""
 
 _EXAMPLES = """\
 examples:
@@ -85,7 +93,7 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--seed", type=int, default=0, metavar="S", help="target seed (default 0)")
     bench.add_argument(
         "--json",
-        type=Path,
+        type=str,  # not Path: a trailing "/" (a folder) must be seen
         default=None,
         metavar="PATH",
         help="write the results as JSON here (default: bench-out/SUBCOMMAND.json)",
@@ -137,11 +145,10 @@ def _bench(args: argparse.Namespace) -> int:
     from .bench import BENCHMARKS
 
     names = list(BENCHMARKS) if args.subcommand == "all" else [args.subcommand]
-    for flag in ("targets", "arm_targets", "peer_targets"):
-        value = getattr(args, flag)
-        if value is not None and value < 1:
-            print(f"dqfabrik bench: --{flag.replace('_', '-')} must be >= 1", file=sys.stderr)
-            return 2
+    problem = _check_counts(args)
+    if problem is not None:
+        print(f"dqfabrik bench: {problem}", file=sys.stderr)
+        return 2
     plot_dir = None
     if not args.no_plots:
         from .bench.plots import matplotlib_missing
@@ -154,7 +161,14 @@ def _bench(args: argparse.Namespace) -> int:
             print(f"dqfabrik bench: note: {missing}", file=sys.stderr)
         else:
             plot_dir = args.plots if args.plots is not None else DEFAULT_OUT
-    json_path = args.json if args.json is not None else DEFAULT_OUT / f"{args.subcommand}.json"
+    json_path = Path(args.json) if args.json else DEFAULT_OUT / f"{args.subcommand}.json"
+    # Before the benchmark runs (it may take minutes): the outputs can be written.
+    problem = _check_json(args.json, json_path)
+    if problem is None and plot_dir is not None:
+        problem = _check_folder(plot_dir, "--plots" if args.plots is not None else "plots folder")
+    if problem is not None:
+        print(f"dqfabrik bench: {problem}", file=sys.stderr)
+        return 2
 
     results: dict[str, dict] = {}
     seconds: dict[str, float] = {}
@@ -180,10 +194,73 @@ def _bench(args: argparse.Namespace) -> int:
         print(f"(all took {total:.1f} s)")
     else:
         out = results[args.subcommand]
-    json_path.parent.mkdir(parents=True, exist_ok=True)
-    json_path.write_text(json.dumps(out, indent=1, default=_json_default) + "\n")
+    try:
+        json_path.write_text(json.dumps(out, indent=1, default=_json_default) + "\n")
+    except OSError as exc:
+        print(f"dqfabrik bench: cannot write {json_path}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     print(f"dqfabrik bench: wrote {json_path}", file=sys.stderr)
     return 0
+
+
+def _check_counts(args: argparse.Namespace) -> str | None:
+    """Why the seed or a target count cannot be used (None: they can)."""
+    if args.seed < 0:
+        return f"--seed {args.seed}: must be >= 0"
+    for flag in ("targets", "arm_targets", "peer_targets"):
+        value = getattr(args, flag)
+        name = f"--{flag.replace('_', '-')}"
+        if value is None:
+            continue
+        if value < 1:
+            return f"{name} must be >= 1"
+        if value > MAX_TARGETS:
+            return (
+                f"{name} {value:,} is above the ceiling of {MAX_TARGETS:,}: it would take about "
+                f"{_size(value * BYTES_PER_TARGET)} of memory "
+                f"({BYTES_PER_TARGET / 1000:.0f} kB per target, measured)"
+            )
+    table1 = args.subcommand in ("table1", "all")
+    if table1 and args.targets is not None and args.targets < MIN_TABLE1_TARGETS:
+        return (
+            f"--targets {args.targets}: table1 needs at least {MIN_TABLE1_TARGETS} "
+            "(one per ring of distance from the base)"
+        )
+    return None
+
+
+def _size(n_bytes: float) -> str:
+    """``n_bytes`` in GiB, TiB or PiB, three significant digits."""
+    for unit, scale in (("PiB", 2**50), ("TiB", 2**40)):
+        if n_bytes >= scale:
+            return f"{n_bytes / scale:.3g} {unit}"
+    return f"{n_bytes / 2**30:.3g} GiB"
+
+
+def _check_folder(folder: Path, flag: str) -> str | None:
+    """Why files cannot be written into ``folder`` (made if missing); None if they can."""
+    if folder.exists() and not folder.is_dir():
+        return f"{flag} {folder}: exists and is not a folder"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        return f"{flag} {folder}: cannot write there ({exc.strerror or exc})"
+    return None
+
+
+def _check_json(given: str | None, path: Path) -> str | None:
+    """Why the JSON cannot be written to ``path`` (``given``: what --json said); None if it can."""
+    flag = "--json" if given is not None else "JSON"
+    if path.is_dir() or str(given or "").endswith(("/", "\\")):
+        return f"{flag} {path}: is a folder; name a file, e.g. {path / 'results.json'}"
+    if path.exists() and not path.is_file():
+        return f"{flag} {path}: is not a regular file"
+    problem = _check_folder(path.parent, f"{flag} {path}: folder")
+    if problem is None and path.exists() and not os.access(path, os.W_OK):
+        problem = f"{flag} {path}: is not writable"
+    return problem
 
 
 def _json_default(obj):

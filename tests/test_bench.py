@@ -345,3 +345,75 @@ def test_rates_rows_fields_and_ranges():
     assert {r["settings"] for r in rows} == {"default", "paper-only", "no refine"}
     text = format_rates(data)
     assert "puma560" in text and "default settings" in text
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["table1", "--seed", "-1"], "--seed -1: must be >= 0"),
+        (["table1", "--targets", "99999999999"], "above the ceiling of 1,000,000"),
+        (["table1", "--targets", "99999999999"], "273 TiB of memory"),
+        (["peers", "--targets", "2000000"], "5.59 GiB of memory"),
+        (["table1", "--targets", "48", "--arm-targets", "1000001"], "--arm-targets 1,000,001"),
+        (["all", "--peer-targets", "1000001"], "--peer-targets"),
+        (["table1", "--targets", "5"], "at least 24"),
+    ],
+)
+def test_bad_counts_are_one_line_errors(capsys, tmp_path, args, words):
+    """A negative seed, a target count over the ceiling (with the memory it would take) or too
+    few Table 1 targets: exit code 2, one line, before anything runs."""
+    status = cli.main(["bench", *args, "--no-plots", "--json", str(tmp_path / "x.json")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1 and words in err[0], err
+    assert not (tmp_path / "x.json").exists()
+
+
+def _bad_paths(tmp_path):
+    (tmp_path / "file.txt").write_text("x")
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    return {
+        "json_folder": (["--json", str(tmp_path), "--no-plots"], "is a folder"),
+        "json_slash": (["--json", f"{tmp_path}/new/", "--no-plots"], "is a folder"),
+        "json_under_file": (
+            ["--json", str(tmp_path / "file.txt" / "x.json"), "--no-plots"],
+            "not a folder",
+        ),
+        "json_in_proc": (["--json", "/proc/no/such/x.json", "--no-plots"], "cannot write"),
+        "plots_file": (["--plots", str(tmp_path / "file.txt")], "not a folder"),
+        "plots_in_proc": (["--plots", "/proc/no/such"], "cannot write"),
+    }
+
+
+@pytest.mark.parametrize(
+    "case",
+    ["json_folder", "json_slash", "json_under_file", "json_in_proc", "plots_file", "plots_in_proc"],
+)
+def test_unwritable_outputs_are_one_line_errors(capsys, tmp_path, monkeypatch, case):
+    """--json naming a folder or a place no file can be made, an unwritable --plots folder:
+    exit code 2 with one line, and the benchmark does not run first."""
+    monkeypatch.setattr(plots, "matplotlib_missing", lambda: None)
+    ran = []
+    monkeypatch.setattr(
+        bench,
+        "BENCHMARKS",
+        {"figure4": bench.Benchmark("figure4", "", lambda **k: ran.append(1), str, None)},
+    )
+    args, words = _bad_paths(tmp_path)[case]
+    status = cli.main(["bench", "figure4", *args])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1 and words in err[0], err
+    assert not ran
+
+
+def test_json_in_a_missing_folder_is_written(tmp_path):
+    """A --json path in folders that do not exist yet makes them (like the default bench-out/)."""
+    path = tmp_path / "a" / "b" / "fig4.json"
+    assert cli.main(["bench", "figure4", "--json", str(path), "--no-plots", "--quiet"]) == 0
+    assert path.is_file() and json.loads(path.read_text())
+
+
+def test_scara_database_needs_a_target_per_ring():
+    """Fewer targets than rings is the package's error, not a numpy one."""
+    with pytest.raises(dqfabrik.DQFabrikError, match="one target per ring"):
+        bench.scara_database(5)
