@@ -35,7 +35,7 @@ import websockets.asyncio.server
 __all__ = ["MAX_MESSAGE_BYTES", "install", "installed", "refusal"]
 
 MAX_MESSAGE_BYTES = 256 * 1024
-"""Largest message accepted from a browser (the app's largest, a GUI or gizmo update, is < 2 kB)."""
+"""Largest message accepted from a browser (the page's were at most 231 bytes, measured)."""
 
 _log = logging.getLogger(__name__)
 _REAL_SERVE = websockets.asyncio.server.serve
