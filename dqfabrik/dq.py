@@ -340,9 +340,10 @@ def rotation_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
     Eq. (5) and (24) give the unnormalised ``[1 + u.v, u x v]`` for unit vectors; the paper
     does not normalise it and it vanishes when ``u = -v``. Here the inputs need not be unit,
-    the result is normalised, and when the vectors are antiparallel (or nearly so) the half
-    turn is taken about an axis perpendicular to ``u`` (the cross product with the coordinate
-    axis least aligned with ``u``). A zero-length input gives the identity.
+    the result is normalised, ``1 + u.v`` is computed as ``|u x v|^2 / (1 - u.v)`` where it
+    would cancel (nearly antiparallel vectors), and when they are antiparallel within 1e-8 rad
+    the half turn is taken about an axis perpendicular to ``u`` (the cross product with the
+    coordinate axis least aligned with ``u``). A zero-length input gives the identity.
     """
     u = np.asarray(u, dtype=float)
     v = np.asarray(v, dtype=float)
@@ -352,14 +353,21 @@ def rotation_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     degenerate = (nu < _EPS) | (nv < _EPS)
     uu = u / np.where(degenerate, 1.0, nu)
     vv = v / np.where(degenerate, 1.0, nv)
-    w = 1.0 + np.sum(uu * vv, axis=-1, keepdims=True)
-    q = np.concatenate([w, cross(uu, vv)], axis=-1)
-    # Antiparallel: any axis perpendicular to u serves; pick it deterministically.
+    c = np.sum(uu * vv, axis=-1, keepdims=True)
+    axis = cross(uu, vv)
+    s2 = np.sum(axis * axis, axis=-1, keepdims=True)
+    # 1 + c cancels when the vectors are nearly antiparallel; (1 + c)(1 - c) = |u x v|^2
+    # gives it to full precision there.
+    w = np.where(c < 0.0, s2 / np.maximum(1.0 - c, 1.0), 1.0 + c)
+    q = np.concatenate([w, axis], axis=-1)
+    # Antiparallel within 1e-8 rad (below that, u x v has too few good digits to give an axis;
+    # the half turn is then off by less than 1e-8 rad): any axis perpendicular
+    # to u serves; pick it deterministically.
     basis = np.eye(3)[np.argmin(np.abs(uu), axis=-1)]
     perp = cross(uu, basis)
     perp = perp / np.maximum(np.linalg.norm(perp, axis=-1, keepdims=True), _EPS)
     half_turn = np.concatenate([np.zeros_like(w), perp], axis=-1)
-    q = np.where(w < 1e-9, half_turn, q)
+    q = np.where((c < 0.0) & (s2 < 1e-16), half_turn, q)
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     identity_q = np.zeros_like(q)
     identity_q[..., 0] = 1.0

@@ -169,13 +169,21 @@ def test_rotation_between(u, v):
     )
 
 
+def test_rotation_between_nearly_antiparallel():
+    """A direction 1e-5 rad from antiparallel is turned onto its target, not merely flipped
+    (a case hypothesis found: 1 + u.v cancels there)."""
+    q = dq.rotation_between(np.array([0.0, -1.0, 1e-5]), np.array([0.0, 1.0, 0.0]))
+    u = np.array([0.0, -1.0, 1e-5]) / np.linalg.norm([0.0, -1.0, 1e-5])
+    np.testing.assert_allclose(dq.qrotate(q, u), [0.0, 1.0, 0.0], atol=1e-12)
+
+
 def test_rotation_between_degenerate_cases():
     """Antiparallel and nearly antiparallel vectors give a half turn; zero gives identity."""
     rng = np.random.default_rng(7)
     for _ in range(50):
         u = rng.normal(size=3)
         u /= np.linalg.norm(u)
-        for v in (-u, -u + 1e-10 * rng.normal(size=3)):
+        for v in (-u, -u + 1e-10 * rng.normal(size=3), -u + 1e-5 * rng.normal(size=3)):
             q = dq.rotation_between(u, v)
             assert np.all(np.isfinite(q))
             np.testing.assert_allclose(dq.qrotate(q, u), v / np.linalg.norm(v), atol=1e-7)
