@@ -35,6 +35,8 @@ __all__ = [
 ]
 
 START_LABELS = {"arm": "the arm's pose (continuity)", "initial": "the initial pose (paper)"}
+GRANULARITY_LABELS = {"iteration": "iteration", "stage": "stage", "joint": "joint turn"}
+CCD_ORDER_LABELS = {"tip-first": "from the tip (paper)", "base-first": "from the base"}
 PRESET_LABELS = {"near": "Near base", "mid": "Mid", "far": "Far", "unreachable": "Unreachable"}
 
 INSTRUCTIONS = (
@@ -110,6 +112,8 @@ class StepControls:
     play: viser.GuiButtonHandle
     next: viser.GuiButtonHandle
     text: viser.GuiHtmlHandle
+    granularity: viser.GuiDropdownHandle
+    speed: viser.GuiSliderHandle
     ghosts: viser.GuiCheckboxHandle
     count: viser.GuiSliderHandle
 
@@ -123,9 +127,17 @@ def step_folder(gui: viser.GuiApi) -> StepControls:
         play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
         nxt = gui.add_button("Next", icon=viser.Icon.PLAYER_TRACK_NEXT)
         text = gui.add_html(step_html(""))
+        granularity = gui.add_dropdown(
+            "Step by",
+            tuple(GRANULARITY_LABELS.values()),
+            initial_value=GRANULARITY_LABELS["stage"],
+            hint="A whole iteration, a stage (forward, backward, orientation, a CCD sweep), "
+            "or one joint's turn",
+        )
+        speed = gui.add_slider("Play (steps/s)", min=0.5, max=20.0, step=0.5, initial_value=3.0)
         ghosts = gui.add_checkbox("Show ghosts", True, hint="Earlier iterations, fading out")
         count = gui.add_slider("Ghosts (max)", min=1, max=20, step=1, initial_value=6)
-    return StepControls(step, prev, play, nxt, text, ghosts, count)
+    return StepControls(step, prev, play, nxt, text, granularity, speed, ghosts, count)
 
 
 @dataclass
@@ -244,6 +256,7 @@ class SolverControls:
     max_iter: viser.GuiNumberHandle
     limits: viser.GuiCheckboxHandle
     orientation: viser.GuiCheckboxHandle
+    ccd_order: viser.GuiDropdownHandle
     messages: dict[str, viser.GuiMarkdownHandle]
 
 
@@ -265,7 +278,13 @@ def solver_folder(gui: viser.GuiApi, settings: Settings) -> SolverControls:
         limits = gui.add_checkbox("Joint limits", settings.limits)
         orientation = gui.add_checkbox("Orientation control", settings.orientation)
         messages["orientation"] = gui.add_markdown("", visible=False)
-    return SolverControls(start, tol_mm, ori, max_iter, limits, orientation, messages)
+        ccd_order = gui.add_dropdown(
+            "CCD sweep",
+            tuple(CCD_ORDER_LABELS.values()),
+            initial_value=CCD_ORDER_LABELS[settings.ccd_order],
+            hint="The order CCD turns the joints in each sweep",
+        )
+    return SolverControls(start, tol_mm, ori, max_iter, limits, orientation, ccd_order, messages)
 
 
 @dataclass

@@ -43,6 +43,10 @@ __all__ = ["Change", "Display", "Job", "Lesson", "Settings", "Solved", "run_job"
 
 START_CHOICES = ("arm", "initial")
 """Where a lesson's solve starts: the arm's pose when the target was set, or the initial pose."""
+GRANULARITIES = ("iteration", "stage", "joint")
+"""What one step of the slider is: a whole iteration, a stage (FABRIK's forward, backward,
+orientation; a CCD sweep; a refine step), or a single joint's turn (``trace="joint"``)."""
+CCD_ORDERS = ("tip-first", "base-first")
 
 
 @dataclass(frozen=True)
@@ -51,7 +55,9 @@ class Settings:
 
     ``beyond``: beyond the paper: FABRIK's folded orientation passes and the refine stage
     (``fold_orientation=True, refine=True``); off, the paper's Algorithm 1 and 2 and DQ CCD.
-    ``start``: ``"arm"`` or ``"initial"`` (see :data:`START_CHOICES`).
+    ``start``: ``"arm"`` or ``"initial"`` (see :data:`START_CHOICES`). ``granularity``: one
+    of :data:`GRANULARITIES`. ``ccd_order``: CCD's sweep, from the tip (the paper's) or from
+    the base.
     """
 
     method: str = "fabrik"
@@ -63,6 +69,8 @@ class Settings:
     orientation: bool = True
     beyond: bool = False
     start: str = "arm"
+    granularity: str = "stage"
+    ccd_order: str = "tip-first"
 
     def methods(self) -> tuple[str, ...]:
         """The methods to run, FABRIK first when comparing."""
@@ -78,6 +86,7 @@ class Settings:
             max_iter=int(self.max_iter),
             refine=self.beyond,
             fold_orientation=self.beyond,
+            ccd_order=self.ccd_order,
         )
 
 
@@ -143,11 +152,17 @@ def run_job(chain: dqfabrik.Chain, job: Job) -> dict[str, Solved]:
             job.target,
             method=method,
             q0=job.q0,
-            trace=job.kind == "lesson",
+            trace=_trace_mode(job),
             **job.settings.solve_kwargs(),
         )
         out[method] = Solved(method, res, job.q0, (time.perf_counter() - t0) * 1e3)
     return out
+
+
+def _trace_mode(job: Job) -> bool | str:
+    if job.kind != "lesson":
+        return False
+    return "joint" if job.settings.granularity == "joint" else True
 
 
 @dataclass(frozen=True)
@@ -302,10 +317,15 @@ class Lesson:
             if value not in METHODS:
                 raise ValueError(f"must be one of {', '.join(METHODS)}")
             return replace(self.settings, method=value)
-        if name == "start":
-            if value not in START_CHOICES:
-                raise ValueError(f"must be one of {', '.join(START_CHOICES)}")
-            return replace(self.settings, start=value)
+        for choice, options in (
+            ("start", START_CHOICES),
+            ("granularity", GRANULARITIES),
+            ("ccd_order", CCD_ORDERS),
+        ):
+            if name == choice:
+                if value not in options:
+                    raise ValueError(f"must be one of {', '.join(options)}")
+                return replace(self.settings, **{name: value})
         if name in _FLAGS:
             if not isinstance(value, bool | np.bool_):
                 raise ValueError("must be on or off")
@@ -372,13 +392,26 @@ class Lesson:
     def comparing(self) -> bool:
         return len(self.views) > 1
 
+    def step_rows(self) -> np.ndarray:
+        """One method: the trace row of each step (every row, or one per iteration)."""
+        (view,) = self.views.values()
+        if self.settings.granularity == "iteration":
+            # The last configuration of each iteration, and each restart (which begins the
+            # next attempt) as a step of its own.
+            restart = view.stage == "restart"
+            config = np.flatnonzero(view.attached & ~restart)
+            its = view.iteration[config]
+            ends = config[np.append(its[1:] != its[:-1], True)]
+            return np.unique(np.concatenate([ends, np.flatnonzero(restart)]))
+        return np.arange(len(view))
+
     def last_step(self) -> int:
-        """The slider's end: the last row (one method) or the last iteration (compare)."""
+        """The slider's end: the last step (one method) or the last iteration (compare)."""
         if not self.views:
             return 0
         if self.comparing:
             return max(int(v.iteration.max()) for v in self.views.values())
-        return len(next(iter(self.views.values()))) - 1
+        return len(self.step_rows()) - 1
 
     def set_step(self, k: int) -> int:
         """Show step ``k`` (clamped); returns the step shown."""
@@ -388,7 +421,9 @@ class Lesson:
     def rows(self) -> dict[str, int]:
         """The trace row on screen per method at the current step."""
         if not self.comparing:
-            return {m: v.clamp(self.step) for m, v in self.views.items()}
+            rows = self.step_rows()
+            row = int(rows[min(self.step, len(rows) - 1)])
+            return {m: row for m in self.views}
         out = {}
         for m, v in self.views.items():
             upto = np.flatnonzero(v.iteration <= self.step)
@@ -421,7 +456,16 @@ class Lesson:
             marks = {m: min(self.step, int(v.iteration.max())) for m, v in self.views.items()}
         else:
             ((m, v),) = self.views.items()
-            text = v.describe(rows[m])
+            head = None
+            if self.settings.granularity != "stage":
+                unit = (
+                    "an iteration" if self.settings.granularity == "iteration" else "a joint turn"
+                )
+                head = (
+                    f"**Step {self.step}/{last} ({unit} per step), iteration "
+                    f"{int(v.iteration[rows[m]])}: {v.stage_title(rows[m])}.** "
+                )
+            text = v.describe(rows[m], head)
             marks = {m: int(v.iteration[rows[m]])}
         reasons = {
             m: unmet_reason(self.chain, s, self.target, self.settings)

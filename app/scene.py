@@ -30,6 +30,10 @@ __all__ = [
 
 Target = viser.ViserServer | viser.ClientHandle
 
+AIM_FROM = (0, 190, 230)
+"""Cyan: the point a joint turned (where it was before the turn), in a joint-level step."""
+AIM_TO = (220, 0, 160)
+"""Magenta: where that joint aimed it."""
 GHOST_RAMPS = {
     "fabrik": ((214, 222, 236), (70, 110, 170)),
     "ccd": ((238, 214, 214), (170, 60, 60)),
@@ -277,6 +281,23 @@ class StepLayer:
             precision="float32",
             visible=False,
         )
+        self.aim_points = target.scene.add_point_cloud(
+            f"{name}/aim_points",
+            np.zeros((2, 3)),
+            np.array([AIM_FROM, AIM_TO], dtype=np.uint8),
+            point_size=0.035 * size,
+            point_shape="circle",
+            precision="float32",
+            visible=False,
+        )
+        self.aim_lines = target.scene.add_line_segments(
+            f"{name}/aim_lines",
+            np.zeros((2, 2, 3)),
+            np.array([[AIM_FROM, AIM_FROM], [AIM_TO, AIM_TO]], dtype=np.uint8),
+            thickness=2.0,
+            thickness_units="screen",
+            visible=False,
+        )
         self.gap = target.scene.add_line_segments(
             f"{name}/base_gap",
             np.zeros((1, 2, 3)),
@@ -306,6 +327,14 @@ class StepLayer:
             self.moved.visible = True
         else:
             self.moved.visible = False
+        aim = None if view.aim is None or view.joint[k] < 0 else view.aim[k]
+        if aim is not None and np.all(np.isfinite(aim)):
+            pivot = view.points[k, int(view.joint[k]) + 1]
+            self.aim_points.points = aim.astype(np.float32)
+            self.aim_lines.points = np.stack([[pivot, aim[0]], [pivot, aim[1]]]).astype(np.float32)
+            self.aim_points.visible = self.aim_lines.visible = True
+        else:
+            self.aim_points.visible = self.aim_lines.visible = False
         if not view.attached[k] and view.base_gap[k] > 1e-6:
             self.gap.points = np.stack([home0, view.points[k, 1]])[None]
             self.gap.visible = True
@@ -313,7 +342,7 @@ class StepLayer:
             self.gap.visible = False
 
     def hide(self) -> None:
-        for h in (self.lines, self.joints, self.moved, self.gap):
+        for h in (self.lines, self.joints, self.moved, self.gap, self.aim_points, self.aim_lines):
             h.visible = False
 
     def remove(self) -> None:

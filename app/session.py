@@ -32,8 +32,8 @@ __all__ = ["Published", "Session"]
 
 log = logging.getLogger(__name__)
 
-PLAY_PERIOD = 0.35
-"""Seconds per step while playing."""
+PLAY_PERIOD = 1.0
+"""Seconds per step at one step per second (the speed slider divides it)."""
 CIRCLE_PAUSE = 0.15
 """Seconds between two circle points, so the demo can be watched."""
 COMPARE_GAP = 1.3
@@ -197,13 +197,24 @@ class Session:
             "beyond": self.ui_setup.beyond,
         }
         self._fields = fields
-        self._widgets = {**fields, "method": self.ui_setup.method, "start": sv.start}
+        self._widgets = {
+            **fields,
+            "method": self.ui_setup.method,
+            "start": sv.start,
+            "granularity": st.granularity,
+            "ccd_order": sv.ccd_order,
+        }
         for name, handle in fields.items():
             handle.on_update(self._on_field(name))
-        methods = {METHOD_LABELS[m]: m for m in METHODS}
-        starts = {label: key for key, label in panel.START_LABELS.items()}
-        self.ui_setup.method.on_update(lambda e: self._change("method", methods[e.target.value]))
-        sv.start.on_update(lambda e: self._change("start", starts[e.target.value]))
+        choices = {
+            "method": (self.ui_setup.method, {METHOD_LABELS[m]: m for m in METHODS}),
+            "start": (sv.start, _inverse(panel.START_LABELS)),
+            "granularity": (st.granularity, _inverse(panel.GRANULARITY_LABELS)),
+            "ccd_order": (sv.ccd_order, _inverse(panel.CCD_ORDER_LABELS)),
+        }
+        self._choices = {name: labels for name, (_, labels) in choices.items()}
+        for name, (handle, labels) in choices.items():
+            handle.on_update(self._on_choice(name, labels))
         tg.position.on_update(self._on_pose_fields)
         tg.rpy.on_update(self._on_pose_fields)
         tg.snap.on_click(self._on_snap)
@@ -218,6 +229,14 @@ class Session:
         self.ui_setup.robot.on_update(self._on_robot)
         self.ui_circle.run.on_click(self._on_circle)
         self.ui_circle.clear.on_click(self._on_clear_trails)
+
+    def _on_choice(self, name: str, labels: dict[str, str]):
+        def callback(event: viser.GuiEvent) -> None:
+            value = labels.get(event.target.value)
+            if value is not None:
+                self._change(name, value)
+
+        return callback
 
     def _on_field(self, name: str):
         def callback(event: viser.GuiEvent) -> None:
@@ -360,7 +379,7 @@ class Session:
 
     def _play(self) -> None:
         while self._playing and not self._closed:
-            time.sleep(PLAY_PERIOD)
+            time.sleep(PLAY_PERIOD / max(float(self.ui_steps.speed.value), 0.1))
             if not self._playing or not self._move_step(1):
                 break
         if self._playing:
@@ -643,8 +662,9 @@ class Session:
         settings = self.lesson.settings
         for name in self._fields:
             self._show_setting(name, display_value(settings, name))
-        self._show_setting("method", METHOD_LABELS[settings.method])
-        self._show_setting("start", panel.START_LABELS[settings.start])
+        for name, labels in self._choices.items():
+            label = next(k for k, v in labels.items() if v == getattr(settings, name))
+            self._show_setting(name, label)
 
     def _show_setting(self, name: str, value: object) -> None:
         """Write ``value`` into setting ``name``'s widget; its callback (which fires at once,
@@ -705,6 +725,11 @@ def _translation(dq8: np.ndarray) -> np.ndarray:
     from dqfabrik import dq
 
     return dq.translation(dq8)
+
+
+def _inverse(labels: dict[str, str]) -> dict[str, str]:
+    """Panel label -> setting value."""
+    return {label: key for key, label in labels.items()}
 
 
 def _plane_axes(normal: np.ndarray) -> tuple[bool, bool, bool]:

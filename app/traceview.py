@@ -122,6 +122,9 @@ class TraceView:
         answer: the row holding the answer (the best configuration over all attempts).
         orientation: whether orientation was controlled (the text and plot leave it out if not).
         start_label: what the start pose was, for the first step's sentence.
+        joint, turn, aim: a joint-level trace's ``(S,)`` joint per row (-1: none), its turn
+            (rad) and ``(S, 2, 3)`` the point it turned and where it aimed it (base frame);
+            ``None`` for a stage trace.
     """
 
     method: str
@@ -141,6 +144,9 @@ class TraceView:
     answer: int = 0
     orientation: bool = True
     start_label: str = "the start pose"
+    joint: np.ndarray | None = None
+    turn: np.ndarray | None = None
+    aim: np.ndarray | None = None
 
     @classmethod
     def build(
@@ -171,6 +177,10 @@ class TraceView:
         mag = np.abs(np.nan_to_num(delta, nan=0.0))
         has = mag.max(axis=1, initial=0.0) > MOVED_MIN
         moved[has] = np.argmax(mag[has], axis=1)
+        joint = getattr(trace, "joint", None)
+        by_joint = joint is not None and np.any(np.asarray(joint) >= 0)
+        if by_joint:  # a joint-level trace names the joint of each row itself
+            moved = np.where(np.asarray(joint) >= 0, np.asarray(joint), -1).astype(np.intp)
         return cls(
             method=method,
             joint_names=chain.joint_names,
@@ -189,6 +199,9 @@ class TraceView:
             answer=int(trace.answer),
             orientation=orientation,
             start_label=start_label,
+            joint=np.asarray(trace.joint) if by_joint else None,
+            turn=np.asarray(trace.turn) if by_joint else None,
+            aim=np.asarray(trace.aim) if by_joint else None,
         )
 
     def __len__(self) -> int:
@@ -289,8 +302,26 @@ class TraceView:
         stage = stage_kind(self.stage[self.clamp(k)])
         return STAGE_TITLES.get(stage, stage)
 
-    def describe(self, k: int) -> str:
-        """What row ``k`` does (markdown), citing the paper's equations."""
+    def joint_text(self, k: int) -> str:
+        """For a joint-level row: which joint turned, by how much, and what it aimed."""
+        j = int(self.joint[k])
+        stage = stage_kind(self.stage[k])
+        name = f"**{self.joint_names[j]}** (joint {j + 1})"
+        turn = f"{math.degrees(self.turn[k]):+.1f}°"
+        what = {
+            "sweep": "to aim the end effector (cyan dot) at the target (magenta dot)",
+            "forward": "so that the link below it points at where the joint below used to be "
+            "(cyan dot: where that point was carried, magenta: where it aims)",
+            "backward": "so that the link above it points at where the forward stage put the "
+            "next joint (cyan dot: the point it turned, magenta: where it aims)",
+            "orientation": "to swing or twist the end effector's frame toward the target's "
+            "(cyan: a point of the tip frame, magenta: where the target frame puts it)",
+        }.get(stage, "")
+        return f"{name} turned {turn} about its own axis {what}."
+
+    def describe(self, k: int, head: str | None = None) -> str:
+        """What row ``k`` does (markdown), citing the paper's equations; ``head`` replaces the
+        bold step header."""
         k = self.clamp(k)
         stage = stage_kind(self.stage[k])
         folded = str(self.stage[k]).endswith(FOLDED_SUFFIX)
@@ -298,7 +329,10 @@ class TraceView:
         err = self.error_text(k)
         turn = self.turn_text(k)
         carried = " The target's whole frame is carried along (beyond the paper)." if folded else ""
-        head = f"**Step {k}/{len(self) - 1}, iteration {it}: {self.stage_title(k)}.** "
+        if head is None:
+            head = f"**Step {k}/{len(self) - 1}, iteration {it}: {self.stage_title(k)}.** "
+        if self.joint is not None and self.joint[k] >= 0 and stage != "refine":
+            return head + self.joint_text(k) + f" {err[0].upper() + err[1:]}."
         if stage == "start":
             return (
                 f"**Step 0, start.** The arm at {self.start_label}; {err}. "

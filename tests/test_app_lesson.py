@@ -322,3 +322,47 @@ def test_near_unit_gizmo_quaternions_are_normalised(puma):
     wxyz, pos = pose_parts(pose)
     assert math.isclose(float(np.linalg.norm(wxyz)), 1.0, abs_tol=1e-12)
     np.testing.assert_allclose(pos, (0.3, 0.1, 0.5))
+
+
+def test_step_by_joint_iteration_or_stage(puma):
+    """Step granularity: a joint per step names the joint and its turn (the same answer as by
+    stage); an iteration per step has one step per iteration."""
+    lesson = _ready(puma)
+    assert _run(lesson, lesson.set_target(lesson.presets["far"]))
+    by_stage = lesson.solved["fabrik"].result
+    stages = lesson.last_step()
+    change = lesson.change("granularity", "joint")
+    assert _run(lesson, change.job)
+    by_joint = lesson.solved["fabrik"].result
+    assert by_joint.iterations == by_stage.iterations
+    np.testing.assert_allclose(by_joint.q, by_stage.q, atol=1e-9)
+    assert lesson.last_step() > stages
+    view = lesson.views["fabrik"]
+    k = int(np.flatnonzero(view.joint >= 0)[0])
+    lesson.set_step(k)
+    text = lesson.display().text
+    j = int(view.joint[k])
+    assert puma.joint_names[j] in text and f"{math.degrees(view.turn[k]):+.1f}°" in text
+    assert "a joint turn per step" in text
+    change = lesson.change("granularity", "iteration")
+    assert _run(lesson, change.job)
+    res = lesson.solved["fabrik"].result
+    restarts = int(np.sum(lesson.views["fabrik"].stage == "restart"))
+    assert lesson.last_step() == res.iterations + restarts
+    lesson.set_step(2)
+    assert "an iteration per step" in lesson.display().text
+
+
+def test_ccd_sweep_order_is_a_setting(puma):
+    """CCD's sweep order (from the tip, the paper's, or from the base) re-runs CCD with it."""
+    lesson = _ready(puma)
+    lesson.change("method", "ccd")
+    change = lesson.change("granularity", "joint")
+    assert _run(lesson, change.job)
+    first = lesson.views["ccd"].joint[lesson.views["ccd"].joint >= 0][0]
+    assert first == puma.dof - 1  # tip first
+    change = lesson.change("ccd_order", "base-first")
+    assert change.accepted and _run(lesson, change.job)
+    first = lesson.views["ccd"].joint[lesson.views["ccd"].joint >= 0][0]
+    assert first == 0
+    assert not lesson.change("ccd_order", "sideways").accepted

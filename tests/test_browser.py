@@ -417,6 +417,34 @@ def test_restarts_are_in_the_trace_and_the_plot(tab: Tab):
     _until(lambda: s.wait_idle(0.05), 30, "idle")
 
 
+def test_step_joint_by_joint(tab: Tab):
+    """Step by joint turn (chosen in the page): Next walks one joint's turn at a time, the
+    sentence names the joint and its turn, the points it aimed are drawn."""
+    page, s = tab.page, tab.session
+    page.locator(f"[id='{s.ui_steps.granularity._impl.uuid}']").click()
+    page.get_by_role("option", name="joint turn").click()
+    _until(lambda: s.lesson.settings.granularity == "joint" and s.wait_idle(0.05), 60, "re-run")
+    view = s.lesson.views["fabrik"]
+    assert view.joint is not None
+    page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]").press("Home")
+    _until(lambda: s.lesson.step == 0, 10, "step 0")
+    seen = set()
+    for _ in range(8):
+        page.get_by_role("button", name="Next").click()
+        k = s.lesson.rows()["fabrik"]
+        _until(lambda k=k: f"Step {s.lesson.step}/" in tab.step_text(), 10, "the step text")
+        if view.joint[k] >= 0:
+            j = int(view.joint[k])
+            assert s.robot.chain.joint_names[j] in tab.step_text()
+            assert "turned" in tab.step_text() and s._scene.main.step.aim_points.visible
+            seen.add(j)
+    assert seen, "no joint turn among the first steps"
+    tab.shot("joint_step")
+    page.locator(f"[id='{s.ui_steps.granularity._impl.uuid}']").click()
+    page.get_by_role("option", name="stage").click()
+    _until(lambda: s.lesson.settings.granularity == "stage" and s.wait_idle(0.05), 60, "back")
+
+
 def test_slider_changes_which_ghost_is_shown(tab: Tab):
     """The step slider and the prev/next buttons change the step, its text and the ghosts."""
     page, s = tab.page, tab.session
