@@ -10,8 +10,8 @@ widgets and scene nodes to it, and runs jobs on its worker thread.
 What the events mean (the rules a class relies on):
 
 * While dragging, the arm follows: each update is a warm-started, untraced solve of the
-  primary method from the previous update's answer; the newest target wins. The gesture's
-  start only remembers the arm's pose.
+  primary method from the previous update's answer (with refine on, so that the arm keeps up
+  with the hand); the newest target wins. The gesture's start only remembers the arm's pose.
 * On release, the trace on screen is the solve of the released target from the pose the arm
   had when the gesture began (or from the initial pose, when the start setting says so): a
   real convergence, never a re-solve of a target just solved.
@@ -144,16 +144,16 @@ class Solved:
 def run_job(chain: dqfabrik.Chain, job: Job) -> dict[str, Solved]:
     """Solve ``job`` on ``chain`` (pure: no lesson state is touched)."""
     methods = job.settings.methods() if job.kind == "lesson" else (job.settings.methods()[0],)
+    kwargs = job.settings.solve_kwargs()
+    if job.kind == "follow":
+        # Following a drag is the arm keeping up with the hand, not the lesson: it uses the
+        # quickest settings (refine and folded passes on); the release shows the chosen method.
+        kwargs.update(refine=True, fold_orientation=True)
     out = {}
     for method in methods:
         t0 = time.perf_counter()
         res = dqfabrik.solve(
-            chain,
-            job.target,
-            method=method,
-            q0=job.q0,
-            trace=_trace_mode(job),
-            **job.settings.solve_kwargs(),
+            chain, job.target, method=method, q0=job.q0, trace=_trace_mode(job), **kwargs
         )
         out[method] = Solved(method, res, job.q0, (time.perf_counter() - t0) * 1e3)
     return out
