@@ -489,27 +489,20 @@ def test_two_tabs_do_not_interfere(browser, served, tab: Tab):
 
 
 def test_screenshot_of_the_app(browser, served, tmp_path):
-    """A screenshot of puma560, FABRIK vs CCD, a forward stage with its ghosts (the README's
-    picture when $DQFABRIK_SCREENSHOT names where to save it)."""
+    """A screenshot of puma560, FABRIK and CCD side by side from one start pose, stepped to an
+    early iteration with its ghosts (the README's picture when $DQFABRIK_SCREENSHOT names
+    where to save it)."""
     t = _open(browser, served, dpr=1.0, size=(1600, 1250))
     try:
         s = t.session
-        t.page.get_by_role("button", name="Mid").click()
-        _until(
-            lambda: (
-                np.allclose(s.lesson.target, s.lesson.presets["mid"])
-                and s.wait_idle(0.05)
-                and s.published[-1].kind == "lesson"
-            ),
-            60,
-            "the preset's solve",
-        )
-        view = s.lesson.views["fabrik"]
-        forward = np.flatnonzero(~view.attached)
-        k = int(forward[min(2, len(forward) - 1)])
-        s.ui_steps.step.value = k
-        t.wait_text("Forward reaching")
+        t.page.locator(f"input[id='{s.ui_setup.compare._impl.uuid}']").click()
+        _until(lambda: s.lesson.settings.compare and s.wait_idle(0.05), 60, "compare on")
+        _camera_settled(served[0], t)
+        assert min(s.lesson.iterations(m) for m in ("fabrik", "ccd")) > 2
+        s.ui_steps.step.value = 2
+        _until(lambda: "Iteration 2/" in t.step_text(), 30, "iteration 2")
         _until(lambda: (_uplot_lengths(t) or [0])[0] == len(s.ui_result.plot.data[0]), 30)
+        t.page.get_by_text("Drag the gizmo").scroll_into_view_if_needed()
         t.page.screenshot(timeout=90000)  # the first frames still fade the lighting in
         time.sleep(1.0)
         shot = Path(os.environ.get(SCREENSHOT_ENV) or tmp_path / "screenshot.png")
