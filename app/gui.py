@@ -311,3 +311,28 @@ def circle_folder(gui: viser.GuiApi) -> CircleControls:
             "through every iteration."
         )
     return CircleControls(spacing, run, clear, status)
+
+
+@dataclass
+class LessonsControls:
+    choice: viser.GuiDropdownHandle
+    open: viser.GuiButtonHandle
+    note: viser.GuiMarkdownHandle
+    save: viser.GuiButtonHandle
+    upload: viser.GuiUploadButtonHandle
+
+
+def lessons_folder(gui: viser.GuiApi, titles: list[str]) -> LessonsControls:
+    """The paper's situations to open, and saving / opening a lesson as a file."""
+    with gui.add_folder("Lessons (the paper's situations)", expand_by_default=False):
+        choice = gui.add_dropdown("Situation", tuple(titles), initial_value=titles[0])
+        open_ = gui.add_button("Open this situation", icon=viser.Icon.SCHOOL)
+        note = gui.add_markdown("")
+        save = gui.add_button(
+            "Save this lesson", icon=viser.Icon.DOWNLOAD,
+            hint="Robot, target, start pose, settings and step, as a JSON file",
+        )  # fmt: skip
+        upload = gui.add_upload_button(
+            "Open a lesson file", icon=viser.Icon.UPLOAD, mime_type="application/json"
+        )
+    return LessonsControls(choice, open_, note, save, upload)

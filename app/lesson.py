@@ -214,6 +214,7 @@ class Lesson:
         self.follow_q: np.ndarray | None = None
         self.dragging = False
         self._grab_target = np.eye(4)
+        self._pending_step: int | None = None
         self._origin_before = self.origin_q
         self._arm_before = self.arm_q
         self.solved: dict[str, Solved] = {}
@@ -239,6 +240,26 @@ class Lesson:
             return self.rerun()
         self.origin_q = self.arm_q.copy()
         self.target = np.array(pose, dtype=float)
+        return self._lesson_job()
+
+    def restore(self, saved: dict) -> Job:
+        """Open a checked saved lesson (:func:`app.lessons.check`) on this robot: its settings,
+        target and start pose; the step is shown once its solve is in."""
+        settings = replace(Settings(), **saved["settings"])
+        self._orientation_wanted = settings.orientation
+        if self.planar is not None:
+            settings = replace(settings, orientation=False)
+        self.settings = settings
+        self.target = np.array(saved["target"], dtype=float)
+        q = saved.get("start_q")
+        if q is not None and np.shape(q) == (self.chain.dof,):
+            self.origin_q = np.array(q, dtype=float)
+            if self.settings.start == "initial":
+                self.settings = replace(self.settings, start="arm")
+        else:
+            self.origin_q = self.arm_q.copy()
+        self.dragging = False
+        self._pending_step = int(saved.get("step", 0)) or None
         return self._lesson_job()
 
     def check_pose(self, wxyz: object, position: object) -> np.ndarray:
@@ -384,6 +405,9 @@ class Lesson:
         self.arm_q = solved[job.settings.methods()[0]].result.q.copy()
         self.follow_q = None
         self.step = self.last_step()
+        if self._pending_step is not None:
+            self.set_step(self._pending_step)
+            self._pending_step = None
         return True
 
     # -------------------------------------------------------------------------- steps

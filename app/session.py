@@ -21,6 +21,7 @@ import viser
 
 from . import gui as panel
 from .lesson import Display, Job, Lesson, Settings, display_value, run_job
+from .lessons import builtin_lessons, dumps, loads, snapshot
 from .poses import BadPose, pose_parts, rpy_to_wxyz, wxyz_to_rpy
 from .readout import readout_html
 from .robot import Robot, RobotSpec, load_robot
@@ -117,6 +118,8 @@ class Session:
         self.ui_target = panel.target_folder(gui)
         self.ui_solver = panel.solver_folder(gui, self._settings)
         self.ui_circle = panel.circle_folder(gui)
+        self._builtin = builtin_lessons()
+        self.ui_lessons = panel.lessons_folder(gui, list(self._builtin))
         self.worker = _worker(self)
         self._wire()
         self.worker.submit("robot", initial)
@@ -144,6 +147,12 @@ class Session:
             job = self.lesson.set_target(pose)
             self._show_target(pose)
         self._submit(job)
+
+    def open_lesson(self, saved: dict) -> None:
+        """Open a checked saved lesson (:func:`app.lessons.check`): robot, target, start pose,
+        settings and step (runs on the worker)."""
+        self._circle = None
+        self.worker.submit("open", saved)
 
     def change(self, name: str, value: object) -> bool:
         """Set a solver setting as the panel would (panel units); ``False`` if refused."""
@@ -229,6 +238,10 @@ class Session:
         self.ui_setup.robot.on_update(self._on_robot)
         self.ui_circle.run.on_click(self._on_circle)
         self.ui_circle.clear.on_click(self._on_clear_trails)
+        lessons = self.ui_lessons
+        lessons.open.on_click(lambda _e: self.open_lesson(self._builtin[lessons.choice.value]))
+        lessons.save.on_click(self._on_save_lesson)
+        lessons.upload.on_upload(self._on_upload_lesson)
 
     def _on_choice(self, name: str, labels: dict[str, str]):
         def callback(event: viser.GuiEvent) -> None:
@@ -403,6 +416,25 @@ class Session:
         self.ui_circle.run.label = "Stop circle"
         self.worker.submit("circle", self._circle)
 
+    def _on_save_lesson(self, event: viser.GuiEvent) -> None:
+        with self.lock:
+            if self.lesson is None or self.robot is None or event.client is None:
+                return
+            data = snapshot(self.lesson, self.robot.spec.label, title="saved lesson")
+        name = f"dqfabrik-lesson-{self.robot.spec.label}.json"
+        event.client.send_file_download(name, dumps(data).encode())
+
+    def _on_upload_lesson(self, event: viser.GuiEvent) -> None:
+        file = event.target.value
+        try:
+            saved = loads(file.content)
+            if saved["robot"] not in self.specs:
+                raise ValueError(f"robot {saved['robot']!r} is not offered here")
+        except ValueError as exc:
+            self.ui_lessons.note.content = f"*Not opened: {exc}.*"
+            return
+        self.open_lesson(saved)
+
     def _on_clear_trails(self, _event: object) -> None:
         with self.lock:
             if self._scene is not None:
@@ -450,7 +482,7 @@ class Session:
             del self._published[:-500]
             self._published_cond.notify_all()
 
-    def _load(self, spec: RobotSpec) -> None:
+    def _load(self, spec: RobotSpec, solve: bool = True) -> None:
         """Worker job: show ``spec``'s robot (replacing the current one) and solve once."""
         robot = load_robot(spec)
         target = self.target
@@ -508,7 +540,27 @@ class Session:
                 self.ui_setup.robot.value = spec.label  # _on_robot sees the same robot
             self._frame_camera()
             self._draw()
-        self._submit(job)
+        if solve:
+            self._submit(job)
+
+    def _open(self, saved: dict) -> None:
+        """Worker job: open a saved lesson (switching robots first if it needs another)."""
+        spec = self.specs[saved["robot"]]
+        if self.robot is None or self.robot.spec != spec:
+            self._load(spec, solve=False)
+        with self.lock:
+            job = self.lesson.restore(saved)
+            self._sync_settings()
+            self._show_target(self.lesson.target)
+            title = saved.get("title") or "Lesson"
+            self.ui_lessons.note.content = f"**{title}.** {saved.get('note', '')}"
+            self.ui_lesson.status.content = ""
+            self._frame_camera()
+        self._run(job)
+        demo = saved.get("demo", "")
+        if demo.startswith("circle-"):
+            self.ui_circle.spacing.value = f"{demo.split('-')[1]}°"
+            self._on_circle(None)
 
     def _circle_step(self, run: int) -> None:
         """Worker job: the circle demo, point by point, both methods, with trails."""
@@ -716,6 +768,7 @@ def _worker(session: Session):
             "lesson": session._run,
             "follow": session._run,
             "circle": session._circle_step,
+            "open": session._open,
         },
         name=f"dqfabrik-session-{id(session):x}",
     )

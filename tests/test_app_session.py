@@ -307,6 +307,28 @@ def test_circle_demo_leaves_two_trails(app):
     assert not trails.lines["fabrik"].visible
 
 
+def test_open_a_builtin_lesson_and_a_bad_file(app):
+    """Opening a built-in situation switches robot, sets its settings and target and solves;
+    a bad uploaded file is refused in the panel."""
+    _, s = app
+    title = "Fig. 7: KUKA with joint 5 about z"
+    s.open_lesson(s._builtin[title])
+    _settle(s)
+    assert s.robot.spec.label == "kuka_kr_z5"
+    np.testing.assert_allclose(s.lesson.target, s._builtin[title]["target"])
+    assert s.lesson.solved["fabrik"].result.iterations > 0
+    assert title in s.ui_lessons.note.content
+    assert s.ui_solver.start.value.startswith("the initial pose")
+    s._on_upload_lesson(SimpleNamespace(target=SimpleNamespace(
+        value=SimpleNamespace(name="x.json", content=b'{"dqfabrik_lesson": 1, "robot": "nope"}')
+    )))  # fmt: skip
+    assert "Not opened" in s.ui_lessons.note.content
+    s.ui_setup.robot.value = "puma560"
+    _settle(s)
+    s.change("start", "arm")
+    _settle(s)
+
+
 def test_switch_robot(app):
     """Choosing another robot rebuilds the scene and solves for it; a planar arm gets a gizmo
     that stays in its plane."""

@@ -445,6 +445,32 @@ def test_step_joint_by_joint(tab: Tab):
     _until(lambda: s.lesson.settings.granularity == "stage" and s.wait_idle(0.05), 60, "back")
 
 
+def test_open_a_builtin_lesson(tab: Tab):
+    """A lecturer opens a built-in situation from the panel: the robot switches, the note and
+    both methods' readouts show."""
+    page, s = tab.page, tab.session
+    page.get_by_text("Lessons (the paper's situations)").click()
+    page.locator(f"[id='{s.ui_lessons.choice._impl.uuid}']").click()
+    title = "Near the base, where FABRIK is slow (Table 1)"
+    page.get_by_role("option", name=title).click()
+    page.get_by_role("button", name="Open this situation").click()
+    _until(
+        lambda: s.robot.spec.label == "scara" and s.wait_idle(0.05) and len(s.lesson.solved) == 2,
+        60,
+        "the situation",
+    )
+    tab.wait_text("The paper saw FABRIK need more iterations near the base")
+    its = [str(s.lesson.iterations(m)) for m in ("fabrik", "ccd")]
+    _until(lambda: tab.readout().get("iterations") == its, 30, "both readouts")
+    tab.shot("builtin_lesson")
+    page.locator(f"[id='{s.ui_setup.robot._impl.uuid}']").click()
+    page.get_by_role("option", name="puma560").click()
+    _until(lambda: s.robot.spec.label == "puma560" and s.wait_idle(0.1), 60, "back to puma")
+    s.change("start", "arm")
+    s.change("compare", False)
+    _until(lambda: s.wait_idle(0.1), 30, "idle")
+
+
 def test_slider_changes_which_ghost_is_shown(tab: Tab):
     """The step slider and the prev/next buttons change the step, its text and the ghosts."""
     page, s = tab.page, tab.session
@@ -477,7 +503,7 @@ def test_two_tabs_do_not_interfere(browser, served, tab: Tab):
         seen = len(other.session.published)
         pose_other = np.array(other.session.gizmo.position)
         s = tab.session
-        wxyz, pos = pose_parts(s.lesson.presets["mid"])
+        wxyz, pos = pose_parts(s.lesson.presets["near"])
         tab.drag_and_settle(wxyz, pos)
         time.sleep(0.3)
         assert len(other.session.published) == seen

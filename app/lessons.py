@@ -1,0 +1,238 @@
+"""Saved lessons: a lesson's robot, target, start pose, settings and step as JSON, and the
+paper's situations built in. No viser import.
+
+A lecturer prepares a class by saving lessons to files and loading them back; a file that
+comes from a browser is untrusted, so :func:`check` accepts only the fields below, of the
+right types and sizes, before anything reaches the lesson::
+
+    {"dqfabrik_lesson": 1, "title": str, "note": str, "robot": str,
+     "target": 4x4 numbers (base frame, m), "start_q": dof numbers (rad),
+     "settings": {field: value, ...}, "step": int, "demo": "" | "circle-10" | "circle-30"}
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, fields
+
+import numpy as np
+
+import dqfabrik
+
+from .lesson import CCD_ORDERS, GRANULARITIES, START_CHOICES, Lesson, Settings
+from .traceview import METHODS
+
+__all__ = ["MAX_BYTES", "builtin_lessons", "check", "dumps", "loads", "snapshot"]
+
+VERSION = 1
+MAX_BYTES = 64_000
+"""A lesson file is a few hundred bytes; anything larger is refused unread."""
+DEMOS = ("", "circle-10", "circle-30")
+_CHOICES = {"method": METHODS, "start": START_CHOICES, "granularity": GRANULARITIES,
+            "ccd_order": CCD_ORDERS}  # fmt: skip
+_RANGES = {"tol": (1e-6, 0.1), "orientation_tol": (1e-5, math.pi / 2), "max_iter": (1, 2000)}
+
+
+def snapshot(lesson: Lesson, robot: str, title: str = "", note: str = "") -> dict:
+    """The lesson on screen as a saved-lesson dict (the start pose it solves from)."""
+    return {
+        "dqfabrik_lesson": VERSION,
+        "title": title,
+        "note": note,
+        "robot": robot,
+        "target": np.round(lesson.target, 12).tolist(),
+        "start_q": np.round(lesson.start_q(), 12).tolist(),
+        "settings": asdict(lesson.settings),
+        "step": int(lesson.step),
+        "demo": "",
+    }
+
+
+def dumps(data: dict) -> str:
+    return json.dumps(data, indent=1)
+
+
+def loads(text: str | bytes) -> dict:
+    """Parse and :func:`check` a lesson file's contents."""
+    if len(text) > MAX_BYTES:
+        raise ValueError(f"a lesson file is at most {MAX_BYTES} bytes, this one is {len(text)}")
+    try:
+        data = json.loads(text)
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise ValueError(f"not a lesson file (JSON: {exc})") from None
+    return check(data)
+
+
+def _numbers(value: object, shape: tuple[int, ...], what: str) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be numbers") from None
+    if arr.shape != shape or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{what} must be {shape} finite numbers, got shape {arr.shape}")
+    return arr
+
+
+def check(data: object, robots: tuple[str, ...] | None = None) -> dict:
+    """A validated copy of a saved lesson (``ValueError`` naming the bad field otherwise).
+
+    ``robots``: the robot names the app can show (default: the shipped ones).
+    """
+    if not isinstance(data, dict) or data.get("dqfabrik_lesson") != VERSION:
+        raise ValueError('not a dqfabrik lesson (no "dqfabrik_lesson": 1)')
+    robots = robots or tuple(dqfabrik.robots.names())
+    robot = data.get("robot")
+    if robot not in robots:
+        raise ValueError(f"robot {robot!r} is not one of {', '.join(robots)}")
+    target = _numbers(data.get("target"), (4, 4), "target")
+    rot = target[:3, :3]
+    if np.abs(rot @ rot.T - np.eye(3)).max() > 1e-6 or np.abs(target[3] - [0, 0, 0, 1]).max():
+        raise ValueError("target must be a rigid (4, 4) pose")
+    if np.linalg.norm(target[:3, 3]) > 100.0:
+        raise ValueError("target is more than 100 m from the base")
+    q = data.get("start_q")
+    start_q = None if q is None else _numbers(q, (np.size(q),), "start_q")
+    settings = data.get("settings", {})
+    if not isinstance(settings, dict):
+        raise ValueError("settings must be an object")
+    known = {f.name: f for f in fields(Settings)}
+    clean = {}
+    for key, value in settings.items():
+        if key not in known:
+            raise ValueError(f"unknown setting {key!r}")
+        default = getattr(Settings(), key)
+        if key in _CHOICES:
+            if value not in _CHOICES[key]:
+                raise ValueError(f"setting {key} must be one of {', '.join(_CHOICES[key])}")
+        elif isinstance(default, bool):
+            if not isinstance(value, bool):
+                raise ValueError(f"setting {key} must be true or false")
+        else:
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ValueError(f"setting {key} must be a number")
+            lo, hi = _RANGES[key]
+            if not (math.isfinite(value) and lo <= value <= hi):
+                raise ValueError(f"setting {key} must lie in [{lo:g}, {hi:g}]")
+            if key == "max_iter":
+                if value != int(value):
+                    raise ValueError("setting max_iter must be a whole number")
+                value = int(value)
+        clean[key] = value
+    step = data.get("step", 0)
+    if isinstance(step, bool) or not isinstance(step, int) or step < 0:
+        raise ValueError("step must be a whole number >= 0")
+    demo = data.get("demo", "")
+    if demo not in DEMOS:
+        raise ValueError(f"demo must be one of {DEMOS}")
+    text = {k: data.get(k, "") for k in ("title", "note")}
+    for key, value in text.items():
+        if not isinstance(value, str) or len(value) > 2000:
+            raise ValueError(f"{key} must be text of at most 2000 characters")
+    return {
+        "dqfabrik_lesson": VERSION,
+        **text,
+        "robot": robot,
+        "target": target,
+        "start_q": start_q,
+        "settings": clean,
+        "step": step,
+        "demo": demo,
+    }
+
+
+def _pose(position, rotation=None) -> np.ndarray:
+    pose = np.eye(4)
+    pose[:3, 3] = position
+    if rotation is not None:
+        pose[:3, :3] = rotation
+    return pose
+
+
+def _turned_tip(chain: dqfabrik.Chain) -> np.ndarray:
+    """The paper's Figure 7 target as the bench builds it: the start tip frame turned 90
+    degrees about the base z axis, moved 0.15 m sideways and 0.15 m down."""
+    from dqfabrik.bench.experiments import model_target
+
+    return model_target(chain)
+
+
+def builtin_lessons() -> dict[str, dict]:
+    """The paper's situations, ready to open (title -> checked lesson)."""
+    scara = dqfabrik.robots.load("scara")
+    z = float(scara.fk(scara.default_q())[2, 3])
+    paper = {"beyond": False, "start": "initial", "orientation": False, "tol": 0.01}
+    out = {}
+
+    def add(title, robot, target, settings, note, demo="", step=0):
+        out[title] = check(
+            {
+                "dqfabrik_lesson": VERSION,
+                "title": title,
+                "note": note,
+                "robot": robot,
+                "target": np.asarray(target).tolist(),
+                "settings": settings,
+                "step": step,
+                "demo": demo,
+            }
+        )
+
+    add(
+        "Fig. 4-5: one SCARA target, FABRIK vs CCD",
+        "scara",
+        _pose((-0.25, 0.25 * math.sqrt(3.0), z)),
+        {**paper, "compare": True},
+        "The paper's Figures 4 and 5: the error against iteration and the poses of each "
+        "iteration, both methods from zeros, tolerance 0.01 m. Step through: CCD's first sweep "
+        "swings the arm round; FABRIK's stages stay close to the line.",
+    )
+    add(
+        "Near the base, where FABRIK is slow (Table 1)",
+        "scara",
+        _pose((0.09, 0.09, z)),
+        {**paper, "compare": True, "tol": 0.001},
+        "The paper saw FABRIK need more iterations near the base. The forward stage pulls the "
+        "folded chain out of shape: watch how far the base is carried off in each forward "
+        "stage, and how little each backward stage gains.",
+    )
+    add(
+        "SCARA target behind the base: limits pin both joints",
+        "scara",
+        _pose((0.25 * math.cos(math.radians(165)), 0.25 * math.sin(math.radians(165)), z)),
+        {**paper, "tol": 0.001},
+        "Behind the base the short way round is past the joint limits (+-170 deg): in the "
+        "first attempt both joints end pinned at a limit, the attempt stalls and the solver "
+        "restarts from a random pose. Step to the restart and look at the joint bars.",
+    )
+    add(
+        "Fig. 6: circle, points 10 deg apart",
+        "scara",
+        _pose((0.45, 0.2, z)),
+        {**paper, "compare": True, "start": "arm"},
+        "The paper's Figure 6: the target follows a circle; each method starts from its "
+        "previous answer. Both follow well when the points are close.",
+        demo="circle-10",
+    )
+    add(
+        "Fig. 6: circle, points 30 deg apart",
+        "scara",
+        _pose((0.45, 0.2, z)),
+        {**paper, "compare": True, "start": "arm"},
+        "Points 30 degrees apart: the paper found FABRIK better than CCD here.",
+        demo="circle-30",
+    )
+    figure7 = {"beyond": False, "start": "initial", "orientation": True}
+    for robot, what in (
+        ("kuka_kr_z5", "KUKA with joint 5 about z"),
+        ("kuka_kr_y5", "KUKA with joint 5 about y (the most iterations)"),
+        ("puma560", "PUMA: the wrist singularity"),
+    ):
+        note = "The paper's Figure 7: the start tip frame turned 90 degrees about z. " + (
+            "The answer has the wrist straight (joint 5 at 0): Algorithm 2 and the position "
+            "passes oscillate there; tick 'Beyond the paper' to see refine settle it."
+            if robot == "puma560"
+            else "Algorithm 2 turns the wrist after each position pass."
+        )
+        add(f"Fig. 7: {what}", robot, _turned_tip(dqfabrik.robots.load(robot)), figure7, note)
+    return out
