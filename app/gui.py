@@ -336,3 +336,45 @@ def lessons_folder(gui: viser.GuiApi, titles: list[str]) -> LessonsControls:
             "Open a lesson file", icon=viser.Icon.UPLOAD, mime_type="application/json"
         )
     return LessonsControls(choice, open_, note, save, upload)
+
+
+@dataclass
+class JointControls:
+    folder: viser.GuiFolderHandle
+    bars: viser.GuiHtmlHandle
+    sliders: list[viser.GuiSliderHandle]
+    use_start: viser.GuiButtonHandle | None
+    use_target: viser.GuiButtonHandle | None
+
+
+def joints_folder(gui: viser.GuiApi) -> JointControls:
+    """Each joint's angle against its limits for the step shown; teach sliders come with the
+    robot (:func:`teach_controls`)."""
+    folder = gui.add_folder("Joints (teach)")
+    with folder:
+        bars = gui.add_html("")
+    return JointControls(folder, bars, [], None, None)
+
+
+def teach_controls(gui: viser.GuiApi, joints: JointControls, chain) -> None:
+    """(Re)build the teach sliders of ``chain`` (degrees, within each joint's limits) and the
+    buttons that use the taught pose."""
+    for handle in [*joints.sliders, joints.use_start, joints.use_target]:
+        if handle is not None:
+            handle.remove()
+    sliders = []
+    with joints.folder:
+        for j, name in enumerate(chain.joint_names):
+            lo, hi = float(chain.lower[j]), float(chain.upper[j])
+            if not (math.isfinite(lo) and math.isfinite(hi)):
+                lo, hi = -math.pi, math.pi
+            q0 = float(chain.clip(chain.default_q())[j])
+            sliders.append(
+                gui.add_slider(
+                    name, min=round(math.degrees(lo), 1), max=round(math.degrees(hi), 1),
+                    step=0.5, initial_value=round(math.degrees(q0), 1),
+                )
+            )  # fmt: skip
+        joints.use_start = gui.add_button("Use as start pose", icon=viser.Icon.PLAYER_PLAY)
+        joints.use_target = gui.add_button("Use as target", icon=viser.Icon.TARGET)
+    joints.sliders = sliders

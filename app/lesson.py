@@ -215,6 +215,8 @@ class Lesson:
         self.dragging = False
         self._grab_target = np.eye(4)
         self._pending_step: int | None = None
+        self.teaching = False
+        self.teach_q = self.initial_q.copy()
         self._origin_before = self.origin_q
         self._arm_before = self.arm_q
         self.solved: dict[str, Solved] = {}
@@ -236,6 +238,7 @@ class Lesson:
         the arm's pose now. The target on screen again (a preset clicked twice) replays the
         lesson from its start instead of re-solving from its own answer."""
         self.dragging = False
+        self.teaching = False
         if self.views and np.allclose(pose, self.target, atol=1e-12):
             return self.rerun()
         self.origin_q = self.arm_q.copy()
@@ -268,8 +271,36 @@ class Lesson:
 
     # ------------------------------------------------------------------------ gesture
 
+    # ------------------------------------------------------------------------- teach
+
+    def teach(self, q: object) -> np.ndarray:
+        """Pose the arm by hand at joint angles ``q`` (rad; clipped to the limits when they are
+        on); the lesson's trace waits until a target or a start pose is chosen."""
+        try:
+            arr = np.asarray(q, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError("joint angles must be numbers") from None
+        if arr.shape != (self.chain.dof,) or not np.all(np.isfinite(arr)):
+            raise ValueError(f"joint angles must be {self.chain.dof} finite numbers")
+        self.teach_q = self.chain.clip(arr) if self.settings.limits else arr
+        self.teaching = True
+        return self.teach_q
+
+    def use_as_start(self) -> Job:
+        """The taught pose becomes the start pose: the lesson re-runs from it."""
+        self.origin_q = self.teach_q.copy()
+        self.settings = replace(self.settings, start="arm")
+        self.teaching = False
+        return self._lesson_job()
+
+    def use_as_target(self) -> Job:
+        """The taught pose's tip becomes the target, solved from the arm's pose before."""
+        self.teaching = False
+        return self.set_target(self.chain.fk(self.teach_q))
+
     def gesture_start(self) -> None:
         """The user grabbed the gizmo: remember the arm's pose (the release solves from it)."""
+        self.teaching = False
         self.dragging = True
         self._origin_before = self.origin_q.copy()
         self._arm_before = self.arm_q.copy()
@@ -459,6 +490,17 @@ class Lesson:
     def display(self) -> Display:
         """What the page should show now."""
         methods = self.settings.methods()
+        if self.teaching:
+            tip = self.chain.fk(self.teach_q)
+            wxyz_deg = np.degrees(self.teach_q)
+            text = (
+                "**Teach:** the arm at the sliders' angles ("
+                + ", ".join(f"{a:.1f}°" for a in wxyz_deg)
+                + f"); its tip at ({tip[0, 3]:.3f}, {tip[1, 3]:.3f}, {tip[2, 3]:.3f}) m. Use it "
+                "as the start pose or as the target."
+            )
+            q = {m: self.teach_q for m in methods}
+            return Display(True, q, {}, {}, 0, 0, text, {}, False, None)
         if self.dragging or not self.views:
             text = (
                 "**Dragging:** the arm follows the target (each move is solved from the last "

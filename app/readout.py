@@ -10,12 +10,14 @@ from __future__ import annotations
 import html
 import math
 
+import numpy as np
+
 import dqfabrik
 
 from .lesson import Solved
 from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS
 
-__all__ = ["readout_html"]
+__all__ = ["joint_bars_html", "readout_html"]
 
 
 def _css(rgb: tuple[int, int, int]) -> str:
@@ -57,4 +59,38 @@ def readout_html(solved: dict[str, Solved], chain: dqfabrik.Chain, orientation: 
     return (
         f'<table style="font-size:0.85em;border-collapse:collapse"><tr><th></th>{head}</tr>'
         f"{body}</table>"
+    )
+
+
+def joint_bars_html(chain: dqfabrik.Chain, q: np.ndarray) -> str:
+    """Each joint's angle against its limits: a bar from lower to upper limit with a marker
+    at the angle (red at a limit); continuous joints over -180..180 degrees."""
+    rows = []
+    for j, name in enumerate(chain.joint_names):
+        lo, hi = float(chain.lower[j]), float(chain.upper[j])
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            lo, hi = -math.pi, math.pi
+        a = float(q[j])
+        frac = 0.0 if hi <= lo else min(max((a - lo) / (hi - lo), 0.0), 1.0)
+        at_limit = abs(a - lo) < 1e-6 or abs(a - hi) < 1e-6
+        colour = "#d62728" if at_limit else "#1f77b4"
+        bar = (
+            '<div style="position:relative;height:8px;background:#e6e6ea;border-radius:4px;'
+            'min-width:90px">'
+            f'<div style="position:absolute;left:calc({100 * frac:.1f}% - 4px);top:-2px;'
+            f'width:8px;height:12px;border-radius:3px;background:{colour}"></div></div>'
+        )
+        rows.append(
+            f'<tr><td style="padding:0 6px">{html.escape(name)}</td>'
+            f'<td style="padding:0 4px;font-size:0.8em">{math.degrees(lo):.0f}°</td>'
+            f'<td style="width:100%">{bar}</td>'
+            f'<td style="padding:0 4px;font-size:0.8em">{math.degrees(hi):.0f}°</td>'
+            f'<td style="padding:0 6px;text-align:right;color:{colour}">'
+            f"{math.degrees(a):+.1f}°</td>"
+            "</tr>"
+        )
+    return (
+        '<table style="font-size:0.8em;border-collapse:collapse;width:100%">'
+        + "".join(rows)
+        + "</table>"
     )

@@ -23,7 +23,7 @@ from . import gui as panel
 from .lesson import Display, Job, Lesson, Settings, display_value, run_job
 from .lessons import builtin_lessons, dumps, loads, snapshot
 from .poses import BadPose, pose_parts, rpy_to_wxyz, wxyz_to_rpy
-from .readout import readout_html
+from .readout import joint_bars_html, readout_html
 from .robot import Robot, RobotSpec, load_robot
 from .scene import ArmLayers, ReachLayer, TrailLayer, add_environment, camera_pose
 from .targets import circle_targets
@@ -113,6 +113,8 @@ class Session:
         gui = target.gui
         self.ui_lesson = panel.lesson_folder(gui)
         self.ui_steps = panel.step_folder(gui)
+        self.ui_joints = panel.joints_folder(gui)
+        self._syncing_sliders = False
         self.ui_result = panel.result_folder(gui)
         self.ui_setup = panel.setup_folder(gui, list(self.specs), initial.label, self._settings)
         self.ui_target = panel.target_folder(gui)
@@ -526,6 +528,7 @@ class Session:
             )
             self._sync_fields(lesson.target)
             self._sync_settings()
+            self._build_teach(robot.chain)
             chain = robot.chain
             self.ui_setup.info.content = (
                 f"{chain.dof} joints, reach {chain.reach:.2f} m, base `{chain.base_link}`, "
@@ -640,9 +643,13 @@ class Session:
             scene.other.label.visible = comparing
             scene.other.show_target(lesson.target if comparing else None)
             self.ui_steps.text.content = panel.step_html(d.text)
+            shown = d.q[methods[0]]
+            self.ui_joints.bars.content = joint_bars_html(lesson.chain, shown)
+            if not lesson.teaching:
+                self._show_sliders(shown)
             if d.following:
                 for layers in (scene.main, scene.other):
-                    layers.robot.update(lesson.arm_q)
+                    layers.robot.update(shown)
                     layers.robot.show_moving(True)
                     layers.ghosts.hide()
                     layers.step.hide()
@@ -689,6 +696,54 @@ class Session:
             plot.bands = data.bands
         plot.scales = panel.plot_scales(data.x_max)
         plot.data = data.columns
+
+    # ------------------------------------------------------------------------- teach
+
+    def _build_teach(self, chain) -> None:
+        joints = self.ui_joints
+        panel.teach_controls(self.target.gui, joints, chain)
+        for slider in joints.sliders:
+            slider.on_update(self._on_teach_slider)
+        joints.use_start.on_click(lambda _e: self._use_taught("start"))
+        joints.use_target.on_click(lambda _e: self._use_taught("target"))
+
+    def _on_teach_slider(self, _event: object) -> None:
+        if self._syncing_sliders:
+            return  # the server showing the arm's angles
+        with self.lock:
+            lesson = self.lesson
+            if lesson is None or len(self.ui_joints.sliders) != lesson.chain.dof:
+                return
+            degrees = [float(s.value) for s in self.ui_joints.sliders]
+            try:
+                lesson.teach(np.radians(degrees))
+            except ValueError as exc:
+                log.warning("dqfabrik app: teach sliders refused: %s", exc)
+                return
+            self._draw()
+
+    def _use_taught(self, what: str) -> None:
+        with self.lock:
+            lesson = self.lesson
+            if lesson is None:
+                return
+            if not lesson.teaching:
+                lesson.teach(lesson.arm_q)
+            job = lesson.use_as_start() if what == "start" else lesson.use_as_target()
+            self._sync_settings()
+            self._show_target(lesson.target)
+        self._submit(job)
+
+    def _show_sliders(self, q: np.ndarray) -> None:
+        """The teach sliders show ``q`` (their callbacks know it is the server's write)."""
+        self._syncing_sliders = True
+        try:
+            for slider, a in zip(self.ui_joints.sliders, np.degrees(q)):
+                value = round(float(a), 1)
+                if slider.value != value:
+                    slider.value = value
+        finally:
+            self._syncing_sliders = False
 
     # ----------------------------------------------------------------------- helpers
 

@@ -366,3 +366,29 @@ def test_ccd_sweep_order_is_a_setting(puma):
     first = lesson.views["ccd"].joint[lesson.views["ccd"].joint >= 0][0]
     assert first == 0
     assert not lesson.change("ccd_order", "sideways").accepted
+
+
+def test_teach_then_use_as_start_or_target(puma):
+    """Posing the arm by hand shows that pose; "use as start" re-runs the lesson from it, "use
+    as target" solves for its tip from the pose before."""
+    lesson = _ready(puma)
+    assert _run(lesson, lesson.set_target(lesson.presets["far"]))
+    before = lesson.arm_q.copy()
+    q = puma.clip(puma.default_q() + 0.4)
+    lesson.teach(q)
+    d = lesson.display()
+    np.testing.assert_allclose(d.q["fabrik"], q)
+    assert "Teach" in d.text
+    job = lesson.use_as_start()
+    np.testing.assert_allclose(job.q0, q)
+    assert _run(lesson, job)
+    np.testing.assert_allclose(lesson.views["fabrik"].q[0], q, atol=1e-9)
+    lesson.teach(q + 0.1)
+    job = lesson.use_as_target()
+    np.testing.assert_allclose(job.target, puma.fk(puma.clip(q + 0.1)))
+    assert _run(lesson, job) and lesson.solved["fabrik"].result.iterations > 0
+    with pytest.raises(ValueError):
+        lesson.teach([0.0, float("nan")])
+    assert before.shape == (puma.dof,)
+    big = lesson.teach(np.full(puma.dof, 50.0))  # clipped to the limits
+    assert np.all(big <= puma.upper + 1e-12)

@@ -329,6 +329,24 @@ def test_open_a_builtin_lesson_and_a_bad_file(app):
     _settle(s)
 
 
+def test_teach_sliders_and_joint_bars(app):
+    """The joint bars show the step's angles; moving a teach slider poses the arm, and "use as
+    start pose" re-runs the lesson from it."""
+    _, s = app
+    _settle(s)
+    sliders = s.ui_joints.sliders
+    assert len(sliders) == s.robot.chain.dof
+    assert s.robot.chain.joint_names[0] in s.ui_joints.bars.content
+    sliders[1].value = sliders[1].value + 20.0
+    assert s.lesson.teaching
+    q = np.radians([x.value for x in sliders])
+    np.testing.assert_allclose(s._scene.main.robot.q, s.robot.chain.clip(q), atol=1e-9)
+    s._use_taught("start")
+    _settle(s)
+    assert not s.lesson.teaching
+    np.testing.assert_allclose(s.lesson.solved["fabrik"].q0, s.robot.chain.clip(q), atol=1e-9)
+
+
 def test_switch_robot(app):
     """Choosing another robot rebuilds the scene and solves for it; a planar arm gets a gizmo
     that stays in its plane."""
