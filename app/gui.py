@@ -154,7 +154,7 @@ def plot_axes() -> tuple[dict, dict]:
     return (
         {"label": "iteration", "incrs": whole},
         {
-            "label": "error: mm (solid), degrees (dashed)",
+            "label": "mm (solid); degrees (dashed: orientation, dotted: joint travel)",
             "size": 52,
             "splits": decades,
             "values": ("0.001", "0.01", "0.1", "1", "10", "100", "1000", "10⁴"),
@@ -185,8 +185,9 @@ def result_folder(gui: viser.GuiApi) -> ResultControls:
             padding=(14, 18, 0, 4),
         )
         plot_key = gui.add_markdown(
+            "Dotted: each iteration's joint travel (every joint's turn added up, degrees). "
             "Shaded band: refine's iterations (beyond the paper); square at the top: a "
-            "restart; yellow dot: the step shown."
+            "restart; yellow dot: the step shown. Thin line in the scene: the tip's path."
         )
     return ResultControls(readout, plot, plot_key)
 

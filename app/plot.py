@@ -1,8 +1,10 @@
 """The error plot's data and series: error against iteration, in mm and degrees. No viser.
 
 One x column counts iterations over all attempts, for both methods (0 is the start). Each
-method that ran has a position curve (mm, solid) and, when orientation is controlled, an
-orientation curve (degrees, dashed), both on one log axis; the step on screen has a marker;
+method that ran has a position curve (mm, solid), when orientation is controlled an
+orientation curve (degrees, dashed), and its joint travel per iteration (the sum of every
+joint's turn in the iteration, degrees, dotted: the paper's "smooth poses" claim), all on one
+log axis; the step on screen has a marker;
 refine's iterations are a shaded band in the method's colour and restarts a triangle at the
 top. Helper series (markers, band edges) carry the class ``dqf-aux`` so that the page's
 legend can hide them (their values are NaN almost everywhere).
@@ -61,6 +63,8 @@ def per_iteration(view: TraceView) -> dict[str, np.ndarray]:
     ori = np.full(n, np.nan)
     refine = np.zeros(n, dtype=bool)
     restart = np.zeros(n, dtype=bool)
+    q = np.full((n, view.q.shape[1]), np.nan)
+    attempt = np.full(n, -1)
     for k in range(len(view)):
         it = int(view.iteration[k])
         stage = str(view.stage[k])
@@ -72,7 +76,15 @@ def per_iteration(view: TraceView) -> dict[str, np.ndarray]:
         if view.attached[k]:
             pos[it] = view.position_error[k] * 1e3
             ori[it] = np.degrees(view.orientation_error[k])
-    return {"pos": pos, "ori": ori, "refine": refine, "restart": restart}
+            q[it] = view.q[k]
+            attempt[it] = view.attempt[k]
+    # Joint travel of each iteration (the paper's "smooth poses" claim): sum_j |dq_j| from the
+    # previous iteration's configuration in the same attempt, in degrees.
+    step = np.abs((np.diff(q, axis=0) + np.pi) % (2 * np.pi) - np.pi)
+    travel = np.full(n, np.nan)
+    same = attempt[1:] == attempt[:-1]
+    travel[1:] = np.where(same, np.degrees(step.sum(axis=1)), np.nan)
+    return {"pos": pos, "ori": ori, "refine": refine, "restart": restart, "travel": travel}
 
 
 def _floor(v: np.ndarray) -> np.ndarray:
@@ -110,6 +122,15 @@ def build_plot(views: dict[str, TraceView], marks: dict[str, int], orientation: 
                     "dash": (6.0, 4.0),
                 }
             )
+        cols.append(_floor(pad(p["travel"])))
+        series.append(
+            {
+                "label": f"{METHOD_LABELS[m]} joint travel (°)",
+                "stroke": _css(colour, 0.6),
+                "width": 1.5,
+                "dash": (2.0, 3.0),
+            }
+        )
     for m, p in per.items():
         colour = METHOD_COLORS[m]
         k = marks.get(m)

@@ -454,6 +454,15 @@ class ArmLayers:
         self.robot = RobotLayer(target, robot, f"{prefix}/robot")
         self.ghosts = GhostLayer(target, robot, f"{prefix}/ghosts", method)
         self.step = StepLayer(target, robot, f"{prefix}/step")
+        rgb = np.array(METHOD_COLORS[method], np.uint8)
+        self.tip_path = target.scene.add_line_segments(
+            f"{prefix}/tip_path",
+            np.zeros((1, 2, 3)),
+            np.broadcast_to(rgb, (1, 2, 3)).copy(),
+            thickness=2.5,
+            thickness_units="screen",
+            visible=False,
+        )
         size = robot.size
         self.label = target.scene.add_label(
             f"{prefix}/label",
@@ -472,6 +481,16 @@ class ArmLayers:
             if prefix
             else None
         )
+
+    def draw_tip_path(self, points: np.ndarray) -> None:
+        """The tip's path ``(K, 3)`` over the iterations so far, in the method's colour."""
+        pts = np.asarray(points, dtype=np.float32)
+        if len(pts) < 2:
+            self.tip_path.visible = False
+            return
+        segs = np.stack([pts[:-1], pts[1:]], axis=1)
+        cols = np.broadcast_to(np.array(METHOD_COLORS[self.method], np.uint8), segs.shape)
+        _hide_or_set(self.tip_path, len(segs), points=segs, colors=cols.copy())
 
     def set_method(self, method: str) -> None:
         self.method = method
@@ -503,6 +522,7 @@ class ArmLayers:
         for layer in (self.robot, self.ghosts, self.step):
             layer.remove()
         self.label.remove()
+        self.tip_path.remove()
         if self.target is not None:
             self.target.remove()
         self.root.remove()

@@ -653,6 +653,7 @@ class Session:
                     layers.robot.show_moving(True)
                     layers.ghosts.hide()
                     layers.step.hide()
+                    layers.tip_path.visible = False
                 scene.reach.visible = False
                 return
             home = scene.robot.chain.offsets[0]
@@ -674,6 +675,9 @@ class Session:
                     none = np.zeros(0, dtype=np.intp)
                     layers.ghosts.draw(view, none, none, k if stepping else None)
                 layers.step.draw(view, k, _translation(home))
+                upto = np.flatnonzero(view.attached[: k + 1] & (view.stage[: k + 1] != "restart"))
+                same = upto[view.attempt[upto] == view.attempt[k]]
+                layers.draw_tip_path(view.points[same, -1])
             scene.reach.visible = d.out_of_reach
             if self.ui_steps.step.max != max(d.last_step, 1):
                 self.ui_steps.step.max = max(d.last_step, 1)

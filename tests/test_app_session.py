@@ -253,6 +253,7 @@ def test_step_changes_ghosts_text_and_robot(app):
     s.ui_steps.ghosts.value = False
     assert len(main.ghosts.links[0].batched_positions) == 1  # only the step's copy
     s.ui_steps.ghosts.value = True
+    assert main.tip_path.visible  # the tip's path over the iterations so far
     s.ui_steps.step.value = last
     assert all(f.visible for f in moving)
 

@@ -412,3 +412,20 @@ def test_latest_worker_kind_order_and_errors():
             w.submit("nope")
     finally:
         w.close()
+
+
+def test_plot_shows_joint_travel_per_iteration(puma, far_solve):
+    """The dotted series is each iteration's joint travel: the sum of every joint's turn from
+    the previous iteration's configuration (degrees), as dqfabrik.motion measures it."""
+    from dqfabrik.motion import motion
+
+    view = _view(puma, far_solve)
+    data = plot.build_plot({"fabrik": view}, {}, orientation=True)
+    travel = data.column("FABRIK joint travel (°)")
+    res = far_solve["fabrik"].result
+    m = motion(puma, res.trace, res.trace.frames[0, -1])
+    if res.attempts == 1:
+        np.testing.assert_allclose(
+            travel[1 : res.iterations + 1], np.maximum(np.degrees(m.travel), plot.Y_RANGE[0])
+        )
+    assert np.isnan(travel[0])
