@@ -77,20 +77,33 @@ def colour_key() -> str:
     )
 
 
+PROJECTOR_CSS = "<style>html { font-size: 21px !important; }</style>"
+"""Mantine sizes everything in rem: a larger root font scales the whole panel for a room."""
+
+
 @dataclass
 class LessonControls:
     instructions: viser.GuiMarkdownHandle
     key: viser.GuiHtmlHandle
     status: viser.GuiMarkdownHandle
+    projector: viser.GuiCheckboxHandle
+    style: viser.GuiHtmlHandle
 
 
 def lesson_folder(gui: viser.GuiApi) -> LessonControls:
-    """What to do, the colour key, and why a target was not met."""
+    """What to do, the colour key, why a target was not met, and the projector switch."""
     with gui.add_folder("Lesson"):
         instructions = gui.add_markdown(INSTRUCTIONS)
         key = gui.add_html(colour_key())
         status = gui.add_markdown("")
-    return LessonControls(instructions, key, status)
+        projector = gui.add_checkbox(
+            "Projector",
+            False,
+            hint="Large text, and the step as a caption in the 3D view (the panel collapses "
+            "with the button at its top right)",
+        )
+        style = gui.add_html("")
+    return LessonControls(instructions, key, status, projector, style)
 
 
 STEP_ID = "dqf-step"
@@ -154,7 +167,7 @@ def plot_axes() -> tuple[dict, dict]:
     return (
         {"label": "iteration", "incrs": whole},
         {
-            "label": "mm (solid); degrees (dashed: orientation, dotted: joint travel)",
+            "label": "error (mm, °) · joint travel (°)",
             "size": 52,
             "splits": decades,
             "values": ("0.001", "0.01", "0.1", "1", "10", "100", "1000", "10⁴"),

@@ -11,6 +11,7 @@ client in ``server.on_client_connect`` (two tabs never share state), or on the s
 from __future__ import annotations
 
 import logging
+import re
 import threading
 import time
 from collections import deque
@@ -71,13 +72,13 @@ class _Scene:
     trails: TrailLayer
     gizmo: viser.TransformControlsHandle
     offset: np.ndarray
+    caption: viser.LabelHandle
 
     def remove(self) -> None:
         for layer in (self.main, self.other, self.reach, self.trails):
             layer.remove()
-        for node in self.env:
+        for node in (*self.env, self.gizmo, self.caption):
             node.remove()
-        self.gizmo.remove()
 
 
 class Session:
@@ -238,6 +239,7 @@ class Session:
         st.ghosts.on_update(lambda _e: self._redraw())
         st.count.on_update(lambda _e: self._redraw())
         self.ui_setup.robot.on_update(self._on_robot)
+        self.ui_lesson.projector.on_update(lambda _e: self._on_projector())
         self.ui_circle.run.on_click(self._on_circle)
         self.ui_circle.clear.on_click(self._on_clear_trails)
         lessons = self.ui_lessons
@@ -408,6 +410,11 @@ class Session:
         self._circle = None
         self.worker.submit("robot", spec)
 
+    def _on_projector(self) -> None:
+        on = bool(self.ui_lesson.projector.value)
+        self.ui_lesson.style.content = panel.PROJECTOR_CSS if on else ""
+        self._redraw()
+
     def _on_circle(self, _event: object) -> None:
         if self._circle is not None:
             self._circle = None
@@ -525,6 +532,17 @@ class Session:
                 trails=TrailLayer(target, robot),
                 gizmo=gizmo,
                 offset=offset,
+                caption=target.scene.add_label(
+                    "/caption",
+                    "",
+                    # Above and left of the base, clear of the panel on the right.
+                    position=tuple(
+                        -0.6 * self._compare_offset(robot) / COMPARE_GAP
+                        + np.array([0.0, 0.0, 1.15 * robot.size])
+                    ),
+                    font_screen_scale=1.8,
+                    visible=False,
+                ),
             )
             self._sync_fields(lesson.target)
             self._sync_settings()
@@ -643,6 +661,9 @@ class Session:
             scene.other.label.visible = comparing
             scene.other.show_target(lesson.target if comparing else None)
             self.ui_steps.text.content = panel.step_html(d.text)
+            scene.caption.visible = bool(self.ui_lesson.projector.value)
+            if scene.caption.visible:
+                scene.caption.text = _caption(d)
             shown = d.q[methods[0]]
             self.ui_joints.bars.content = joint_bars_html(lesson.chain, shown)
             if not lesson.teaching:
@@ -847,6 +868,20 @@ def _inverse(labels: dict[str, str]) -> dict[str, str]:
 def _plane_axes(normal: np.ndarray) -> tuple[bool, bool, bool]:
     """The gizmo's translation axes for a planar arm whose joints turn about ``normal``."""
     return tuple(bool(abs(c) < 0.5) for c in normal)  # type: ignore[return-value]
+
+
+def _caption(d: Display) -> str:
+    """The step in a few words, for the caption in the 3D view (projector mode)."""
+    if d.following or not d.views:
+        return re.sub(r"\*+", "", d.text.split(".")[0])
+    parts = []
+    for m, view in d.views.items():
+        k = d.rows[m]
+        parts.append(
+            f"{METHOD_LABELS[m]}: iteration {int(view.iteration[k])}, {view.stage_title(k)}, "
+            f"{view.error_text(k)}"
+        )
+    return "\n".join(parts)
 
 
 def _status(d: Display) -> str:

@@ -348,6 +348,16 @@ def test_teach_sliders_and_joint_bars(app):
     np.testing.assert_allclose(s.lesson.solved["fabrik"].q0, s.robot.chain.clip(q), atol=1e-9)
 
 
+def test_projector_mode(app):
+    """Projector mode enlarges the panel's text and captions the step in the 3D view."""
+    _, s = app
+    s.ui_lesson.projector.value = True
+    assert "font-size" in s.ui_lesson.style.content
+    assert s._scene.caption.visible and "FABRIK: iteration" in s._scene.caption.text
+    s.ui_lesson.projector.value = False
+    assert s.ui_lesson.style.content == "" and not s._scene.caption.visible
+
+
 def test_switch_robot(app):
     """Choosing another robot rebuilds the scene and solves for it; a planar arm gets a gizmo
     that stays in its plane."""
