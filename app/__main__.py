@@ -14,16 +14,19 @@ Nothing is fetched from the internet, by the server or the page.
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
-from pathlib import Path
+
+if __name__ == "__main__":  # refuse bad --port/--host/--package-dir before the heavy imports
+    from .options import parse
+
+    parse(sys.argv[1:])
 
 import viser
 
 from dqfabrik import DQFabrikError
 
-from . import guard, listen
+from . import guard, options
 from .robot import RobotSpec, load_robot, shipped_specs, spec_from_arg
 from .scene import camera_pose
 from .session import Session
@@ -67,66 +70,20 @@ def create_app(
     return sessions
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (exit code 2)."""
-
-    def error(self, message: str) -> None:
-        self.exit(2, f"{self.prog}: error: {message}\n")
-
-
-def _port(text: str) -> int:
-    try:
-        return listen.port_number(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc).removeprefix("--port ")) from None
-
-
 def main(argv: list[str] | None = None) -> None:
     """Parse the command line and serve until interrupted; bad arguments exit with code 2."""
-    prog = "dqfabrik-app" if Path(sys.argv[0]).name == "dqfabrik-app" else "python -m app"
-    parser = _Parser(prog=prog, description=__doc__.split("\n")[0])
-    parser.add_argument(
-        "--robot", default=None, help="a shipped robot name or a URDF file (default: puma560)"
-    )
-    parser.add_argument("--tip-link", default=None, help="end-effector link (default: automatic)")
-    parser.add_argument(
-        "--base-link", default=None, help="the chain's base link (default: the URDF's root)"
-    )
-    parser.add_argument(
-        "--package-dir",
-        action="append",
-        default=[],
-        metavar="NAME=PATH",
-        help="folder of ROS package NAME, for meshes named package://NAME/... (repeatable; "
-        "ROS_PACKAGE_PATH is used too). Meshes are read only there and in the URDF's folder",
-    )
-    parser.add_argument("--port", type=_port, default=8080, help="0-65535; 0: any free port")
-    parser.add_argument(
-        "--host",
-        default="127.0.0.1",
-        help="address to listen on (default 127.0.0.1: this machine only; 0.0.0.0: every "
-        "network this machine is on)",
-    )
-    parser.add_argument(
-        "--allow-host",
-        action="append",
-        default=[],
-        metavar="NAME",
-        help="another host name the page is opened by (e.g. behind a reverse proxy)",
-    )
-    args = parser.parse_args(argv)
-    try:  # fail early and in one line: host and port first (fast), then the robot
-        listen.check_listen(args.host, args.port)
-        packages = robot_packages(args.package_dir)
-        initial = spec_from_arg(args.robot, args.tip_link, args.base_link, packages)
+    parser = options.parser(__doc__.split("\n")[0])
+    args = options.parse(argv, __doc__.split("\n")[0])  # host, port, package folders
+    try:
+        initial = spec_from_arg(args.robot, args.tip_link, args.base_link, args.packages)
         load_robot(initial)
-    except (DQFabrikError, listen.ListenError) as exc:
+    except DQFabrikError as exc:
         parser.error(str(exc))
     except Exception as exc:  # a loader failure nobody foresaw: still one line, not a traceback
         parser.error(f"cannot load {args.robot or 'the robot'}: {type(exc).__name__}: {exc}")
     guard.install(hosts=args.allow_host)
     server = viser.ViserServer(host=args.host, port=args.port, verbose=False)
-    if args.port != 0 and server.get_port() != args.port:  # taken since the check above
+    if args.port != 0 and server.get_port() != args.port:  # taken since the check
         server.stop()
         parser.error(f"port {args.port} on {args.host} is busy: choose another --port")
     create_app(server, initial)
@@ -136,13 +93,6 @@ def main(argv: list[str] | None = None) -> None:
             time.sleep(3600)
     except KeyboardInterrupt:
         server.stop()
-
-
-def robot_packages(values: list[str]) -> tuple[tuple[str, object], ...]:
-    """``--package-dir`` values as (name, folder) pairs (see app.robot.parse_package_dirs)."""
-    from .robot import parse_package_dirs
-
-    return parse_package_dirs(values)
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import logging
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -37,7 +37,6 @@ __all__ = [
     "RobotSpec",
     "load_robot",
     "load_urdf_with_meshes",
-    "parse_package_dirs",
     "resolve_mesh_path",
     "shipped_specs",
     "simplify",
@@ -99,23 +98,6 @@ def spec_from_arg(
     label = path.stem + (f" ({', '.join(parts)})" if parts else "")
     pkgs = tuple((name, Path(folder).resolve()) for name, folder in packages)
     return RobotSpec(label, path.resolve(), tip_link=tip_link, base_link=base_link, packages=pkgs)
-
-
-def parse_package_dirs(values: Iterable[str]) -> tuple[tuple[str, Path], ...]:
-    """``--package-dir NAME=PATH`` values as ``(name, folder)`` pairs; ``DQFabrikError`` on a
-    malformed value or a folder that does not exist."""
-    out: dict[str, Path] = {}
-    for value in values:
-        name, sep, folder = value.partition("=")
-        if not sep or not name or not folder or "/" in name:
-            raise dqfabrik.DQFabrikError(
-                f"--package-dir {value!r}: expected NAME=PATH (for meshes named package://NAME/...)"
-            )
-        path = Path(folder).expanduser()
-        if not path.is_dir():
-            raise dqfabrik.DQFabrikError(f"--package-dir {value!r}: {folder} is not a folder")
-        out[name] = path.resolve()
-    return tuple(out.items())
 
 
 class MeshRefused(dqfabrik.DQFabrikError):

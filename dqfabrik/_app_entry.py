@@ -8,16 +8,22 @@ the script runs.
 from __future__ import annotations
 
 import importlib
+import sys
 
 __all__ = ["main"]
 
 
+def _app_module(name: str):
+    """``dqfabrik._app.NAME`` (a wheel), else ``app.NAME`` (a checkout)."""
+    try:
+        return importlib.import_module(f"dqfabrik._app.{name}")
+    except ModuleNotFoundError as exc:
+        if exc.name not in ("dqfabrik._app", f"dqfabrik._app.{name}"):
+            raise
+        return importlib.import_module(f"app.{name}")
+
+
 def main() -> None:
     """Run the visualiser's command line (``python -m app`` in a checkout)."""
-    try:
-        module = importlib.import_module("dqfabrik._app.__main__")
-    except ModuleNotFoundError as exc:
-        if exc.name not in ("dqfabrik._app", "dqfabrik._app.__main__"):
-            raise
-        module = importlib.import_module("app.__main__")
-    module.main()
+    _app_module("options").parse(sys.argv[1:])  # bad arguments fail before the heavy imports
+    _app_module("__main__").main()
