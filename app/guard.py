@@ -45,7 +45,8 @@ _settings = {"max_size": MAX_MESSAGE_BYTES, "hosts": frozenset()}
 def _own_names() -> frozenset[str]:
     names = {"localhost"}
     try:
-        names.add(socket.gethostname().lower())
+        host = socket.gethostname().lower()
+        names.update({host, f"{host}.local"})  # .local: the name mDNS gives it on a LAN
     except OSError:
         pass
     return frozenset(names)

@@ -200,6 +200,7 @@ def test_oversized_message_is_refused_and_memory_stays_low(server):
         ({"Host": "127.0.0.1:8080", "Origin": "http://127.0.0.1:8081"}, True),
         ({"Host": "127.0.0.1:8080", "Origin": "https://127.0.0.1:8080/x"}, True),
         ({"Host": "127.0.0.1:8080", "Origin": "chrome-extension://abc"}, True),
+        ({"Host": f"{socket.gethostname()}.local:8080"}, False),
         ({"Host": "evil.example:8080"}, True),
         ({"Host": "127.0.0.1:notaport"}, True),
         ({}, True),
