@@ -197,6 +197,7 @@ class Session:
             "beyond": self.ui_setup.beyond,
         }
         self._fields = fields
+        self._widgets = {**fields, "method": self.ui_setup.method, "start": sv.start}
         for name, handle in fields.items():
             handle.on_update(self._on_field(name))
         methods = {METHOD_LABELS[m]: m for m in METHODS}
@@ -242,8 +243,10 @@ class Session:
             if not change.accepted and name in self._fields:
                 kept = display_value(lesson.settings, name)
                 self._show_setting(name, kept)
-            if change.accepted and lesson.settings.compare != was_compare:
-                self._frame_camera()
+            if change.accepted:
+                self._sync_settings()
+                if lesson.settings.compare != was_compare:
+                    self._frame_camera()
         if change.job is not None:
             self._submit(change.job)
         return change.accepted
@@ -490,20 +493,23 @@ class Session:
 
     def _circle_step(self, run: int) -> None:
         """Worker job: the circle demo, point by point, both methods, with trails."""
-        with self.lock:
+        with self.lock, self.target.atomic():
             lesson, scene = self.lesson, self._scene
             if lesson is None or scene is None or self._circle != run:
                 return
             chain = lesson.chain
             step = panel.SPACINGS[self.ui_circle.spacing.value]
             targets = circle_targets(chain, lesson.target[:3, :3], step)
+            tip = chain.fk(lesson.arm_q)[:3, 3]
+            # Start at the circle's point nearest the tip, so the first leg is short.
+            first = int(np.argmin(np.linalg.norm(targets[:-1, :3, 3] - tip, axis=1)))
+            targets = np.concatenate([np.roll(targets[:-1], -first, axis=0), targets[[first]]])
             scene.trails.clear()
             scene.trails.set_targets(targets[:, :3, 3])
             q = {m: lesson.arm_q.copy() for m in METHODS}
             settings = lesson.settings
-            tips = chain.fk(lesson.arm_q)[:3, 3]
             for m in METHODS:
-                scene.trails.extend(m, tips[None])
+                scene.trails.extend(m, tip[None])
         totals = {m: 0 for m in METHODS}
         for i, pose in enumerate(targets):
             if self._circle != run or self._closed:
@@ -514,7 +520,9 @@ class Session:
                 q[m] = res.q
                 totals[m] += res.iterations
                 answers[m] = res
-            with self.lock:
+            # Points and colours of a trail change together, in one batch: a frame drawn
+            # between them would show segments without their colours.
+            with self.lock, self.target.atomic():
                 if self.lesson is not lesson or self._scene is not scene:
                     return
                 for m, res in answers.items():
@@ -630,14 +638,18 @@ class Session:
         self.ui_target.rpy.value = rpy
 
     def _sync_settings(self) -> None:
-        """The panel shows the lesson's settings (a planar arm turns orientation off)."""
+        """The panel shows the lesson's settings (a planar arm turns orientation off; a script
+        may change them through :meth:`change`)."""
+        settings = self.lesson.settings
         for name in self._fields:
-            self._show_setting(name, display_value(self.lesson.settings, name))
+            self._show_setting(name, display_value(settings, name))
+        self._show_setting("method", METHOD_LABELS[settings.method])
+        self._show_setting("start", panel.START_LABELS[settings.start])
 
     def _show_setting(self, name: str, value: object) -> None:
         """Write ``value`` into setting ``name``'s widget; its callback (which fires at once,
         in this thread) knows it is the server's write, not a user's edit."""
-        handle = self._fields[name]
+        handle = self._widgets[name]
         if handle.value == value:
             return
         self._reverting = name
