@@ -220,20 +220,20 @@ def _subtree(robot: object, base: str) -> object:
     """A copy of a yourdfpy ``Robot`` with only ``base`` and what hangs below it."""
     import yourdfpy
 
-    keep = {base}
-    joints = []
-    grew = True
-    while grew:  # the tree is checked (no cycles), so this adds each joint once
-        grew = False
-        for j in robot.joints:
-            if j.parent in keep and j.child not in keep:
+    below: dict[str, list[object]] = {}
+    for j in robot.joints:
+        below.setdefault(j.parent, []).append(j)
+    keep, joints, stack = {base}, set(), [base]
+    while stack:  # the tree is checked (no cycles); the visited set bounds the walk anyway
+        for j in below.get(stack.pop(), ()):
+            if j.child not in keep:
                 keep.add(j.child)
-                joints.append(j)
-                grew = True
+                joints.add(j.name)
+                stack.append(j.child)
     return yourdfpy.Robot(
         name=robot.name,
         links=[link for link in robot.links if link.name in keep],
-        joints=[j for j in robot.joints if j in joints],
+        joints=[j for j in robot.joints if j.name in joints],
         materials=robot.materials,
     )
 

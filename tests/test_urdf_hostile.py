@@ -140,6 +140,19 @@ CASES = {
         {},
         ["link 'b'", "size"],
     ),
+    "entity_bomb": (
+        '<?xml version="1.0"?><!DOCTYPE robot [<!ENTITY a "aaaaaaaaaa">'
+        + "".join(f'<!ENTITY {c} "{("&" + b + ";") * 10}">' for b, c in zip("abcdefgh", "bcdefghi"))
+        + ']><robot name="r"><link name="&i;"/></robot>',
+        {},
+        ["not well-formed XML"],
+    ),
+    "external_entity": (
+        '<?xml version="1.0"?><!DOCTYPE robot [<!ENTITY x SYSTEM "file:///etc/passwd">]>'
+        '<robot name="r"><link name="&x;"/></robot>',
+        {},
+        ["external entity"],
+    ),
     "two_roots_default_base": (
         robot(
             [*LINKS, "base2", "x", "y"], [*ARM, joint("x1", "base2", "x"), joint("x2", "x", "y")]
