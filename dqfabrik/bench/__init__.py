@@ -8,6 +8,13 @@
 * ``models``: kuka_kr_z5, kuka_kr_y5 and puma560 reaching a target turned 90 deg about z
   (Figure 7).
 * ``peers``: ikpy beside FABRIK and CCD on the shipped 6- and 7-DOF arms.
+* ``motion``: the paper's smoother-motion claim measured: joint travel per iteration, the
+  largest single-iteration joint change, the tip's path against the straight line, on the
+  Table 1 targets and the 6- and 7-DOF arms (:mod:`dqfabrik.motion`).
+* ``experiment``: :func:`run_experiment` (shared with the app) on the SCARA's rings and the
+  arms, Table 1 and iteration histograms per robot, each run as CSV.
+* ``ccd-variants``: the CCD variants a reader would try to reproduce Table 1's 11.66 (sweep
+  order, classic aim, counting joint updates), beside the paper's figure.
 
 Every success is checked with yourdfpy forward kinematics. matplotlib (plots) and ikpy
 (peers) are optional and imported only when used. Each benchmark is a function returning
@@ -24,6 +31,15 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from .experiment import (
+    Experiment,
+    MethodRun,
+    format_experiment,
+    read_csv,
+    run_experiment,
+    run_experiment_bench,
+    write_csv,
+)
 from .experiments import (
     CCD_FORMULATION,
     PAPER_TABLE1,
@@ -39,25 +55,36 @@ from .experiments import (
     run_peers,
     run_table1,
 )
+from .motion import format_motion, run_motion
 from .rates import format_rates, run_rates
 from .targets import ArmTargets, ScaraDatabase, arm_targets, scara_database
+from .variants import CCD_VARIANTS, format_ccd_variants, joint_updates, run_ccd_variants
 
 __all__ = [
     "BENCHMARKS",
     "CCD_FORMULATION",
+    "CCD_VARIANTS",
     "PAPER_TABLE1",
     "ArmTargets",
+    "Experiment",
+    "MethodRun",
     "Benchmark",
     "ScaraDatabase",
     "arm_targets",
+    "joint_updates",
     "model_target",
+    "run_ccd_variants",
+    "read_csv",
     "run_circle",
+    "run_experiment",
     "run_figure4",
     "run_models",
+    "run_motion",
     "run_peers",
     "run_rates",
     "run_table1",
     "scara_database",
+    "write_csv",
 ]
 
 
@@ -118,6 +145,30 @@ BENCHMARKS: dict[str, Benchmark] = {
             run_rates,
             format_rates,
             None,
+        ),
+        Benchmark(
+            "motion",
+            "the smoother-motion claim: joint travel per iteration, largest joint step, tip path "
+            "over the straight line, FABRIK vs CCD on Table 1's targets and 4 arms",
+            run_motion,
+            format_motion,
+            "plot_motion",
+        ),
+        Benchmark(
+            "experiment",
+            "the app's experiment runner: both methods on the SCARA rings and FK targets of "
+            "puma560 and iiwa7, Table 1 and histograms per robot, CSV per run",
+            run_experiment_bench,
+            format_experiment,
+            "plot_experiment",
+        ),
+        Benchmark(
+            "ccd-variants",
+            "the CCD variants a reader would try to reproduce Table 1's CCD 11.66 (base-first "
+            "sweep, classic aim, each joint update counted) beside the paper, SCARA and arms",
+            run_ccd_variants,
+            format_ccd_variants,
+            "plot_ccd_variants",
         ),
     )
 }

@@ -8,7 +8,16 @@ import numpy as np
 
 from .. import dq
 
-__all__ = ["matplotlib_missing", "plot_circle", "plot_figure4", "plot_models", "plot_table1"]
+__all__ = [
+    "matplotlib_missing",
+    "plot_ccd_variants",
+    "plot_circle",
+    "plot_experiment",
+    "plot_figure4",
+    "plot_models",
+    "plot_motion",
+    "plot_table1",
+]
 
 COLORS = {"fabrik": "tab:blue", "ccd": "tab:orange"}
 LABELS = {"fabrik": "DQ FABRIK", "ccd": "DQ CCD"}
@@ -262,3 +271,136 @@ def plot_models(data: dict, raw: dict, outdir: Path) -> list[Path]:
     )
     _footer(fig, data["machine"])
     return [_save(fig, outdir / "figure7_models.png")]
+
+
+def plot_motion(data: dict, raw: dict, outdir: Path) -> list[Path]:
+    """The motion claim: mean joint travel per iteration (the paper's "excessive movement at
+    the beginning") and the spread of the tip's path over the straight line, per row."""
+    plt = _plt()
+    keys = list(data["rows"])
+    fig, axes = plt.subplots(1, 2, figsize=(14, 0.9 + 0.32 * len(keys) + 3), layout="constrained")
+    ax = axes[0]
+    shown = [k for k in keys if k.endswith("paper-only") and "/pose/" not in k] + [
+        k for k in keys if "/pose/" in k and k.endswith("paper-only")
+    ]
+    shown = shown[:6]
+    cmap = plt.get_cmap("tab10")
+    for c, key in enumerate(shown):
+        for method, style in (("fabrik", "-o"), ("ccd", ":s")):
+            prof = data["rows"][key][method].get("profile_mean_travel_rad") or []
+            its = [i + 1 for i, v in enumerate(prof) if v is not None]
+            vals = [v for v in prof if v is not None]
+            label = f"{key.replace('/paper-only', '')} {LABELS[method]}"
+            ax.semilogy(its, vals, style, color=cmap(c), ms=3, lw=1.3, label=label)
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("mean joint travel in the iteration (rad, log)")
+    ax.set_title("Joint travel per iteration, paper-only (solid FABRIK, dotted CCD)", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=6.5, ncol=2)
+
+    ax = axes[1]
+    pos = np.arange(len(keys))
+    for off, method in ((-0.18, "fabrik"), (0.18, "ccd")):
+        series = []
+        for key in keys:
+            ratios = np.array([m.tip_path_ratio for m in raw["motions"][key][method]])
+            series.append(ratios[np.isfinite(ratios)])
+        ax.boxplot(
+            series,
+            positions=pos + off,
+            widths=0.3,
+            orientation="horizontal",
+            showfliers=False,
+            patch_artist=True,
+            boxprops={"facecolor": COLORS[method], "alpha": 0.6},
+            medianprops={"color": "k"},
+        )
+    ax.set_yticks(pos, keys, fontsize=7)
+    ax.axvline(1.0, color="0.3", ls="--", lw=0.8)
+    ax.set_xlabel("tip path over the iterations / straight line to the target (1 = straight)")
+    ax.set_title(
+        "Tip path over straight line (boxes 25-75 %, whiskers 1.5 IQR): blue FABRIK, orange CCD",
+        fontsize=10,
+    )
+    ax.grid(True, which="both", axis="x", alpha=0.3)
+    ax.invert_yaxis()
+    fig.suptitle("The paper's smoother-motion claim, measured (dqfabrik bench motion)", fontsize=11)
+    _footer(fig, data["machine"])
+    return [_save(fig, outdir / "motion.png")]
+
+
+def plot_experiment(data: dict, raw: dict, outdir: Path) -> list[Path]:
+    """Iteration histograms of both methods, one panel per robot and settings."""
+    plt = _plt()
+    keys = list(data["runs"])
+    cols = 2
+    rows = max(1, (len(keys) + cols - 1) // cols)
+    fig, axes = plt.subplots(
+        rows, cols, figsize=(11, 3.2 * rows), squeeze=False, layout="constrained"
+    )
+    for ax, key in zip(axes.flat, keys):
+        h = data["runs"][key]["histograms"]
+        edges = np.array(h["edges"])
+        width = np.diff(edges)
+        for method in ("fabrik", "ccd"):
+            s = data["runs"][key]["summary"][method]
+            ax.stairs(
+                np.array(h[method]) / width,  # per iteration count: the bins widen past 40
+                edges,
+                color=COLORS[method],
+                lw=1.6,
+                label=f"{LABELS[method]} (mean {s['mean_iterations']:.2f})",
+            )
+        ax.set_xscale("symlog", linthresh=40)
+        ax.set_title(f"{key}: {data['runs'][key]['n_targets']} targets", fontsize=9)
+        ax.set_xlabel("iterations")
+        ax.set_ylabel("targets per iteration count")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[len(keys) :]:
+        ax.set_visible(False)
+    fig.suptitle("Experiment: iterations per target, both methods (dqfabrik bench experiment)")
+    _footer(fig, data["machine"])
+    return [_save(fig, outdir / "experiment_histograms.png")]
+
+
+def plot_ccd_variants(data: dict, raw: dict, outdir: Path) -> list[Path]:
+    """Mean iterations against distance from the base for FABRIK and each CCD variant on the
+    Table 1 database, with the paper's overall means as reference lines."""
+    plt = _plt()
+    db = raw["database"]
+    r = db.distance_from_base
+    edges = np.linspace(db.r_min, db.r_max, 13)
+    mids = 0.5 * (edges[1:] + edges[:-1])
+    idx = np.clip(np.digitize(r, edges) - 1, 0, len(edges) - 2)
+    fig, ax = plt.subplots(figsize=(8.5, 4.6), layout="constrained")
+    labels = {"fabrik": "DQ FABRIK"} | {k: v["label"] for k, v in data["variants"].items()}
+    styles = {
+        "fabrik": ("tab:blue", "-o"),
+        "ccd": ("tab:orange", "-s"),
+        "ccd-base-first": ("tab:red", "-^"),
+        "ccd-classic": ("tab:orange", ":"),
+        "ccd-classic-base-first": ("tab:red", ":"),
+    }
+    for key, its in raw["iterations"].items():
+        means = [its[idx == b].mean() if np.any(idx == b) else np.nan for b in range(len(mids))]
+        color, style = styles.get(key, ("0.5", "-"))
+        overall = data["scara"][key]["mean_iterations"]
+        ax.plot(
+            mids, means, style, color=color, ms=4, lw=1.5, label=f"{labels[key]} ({overall:.2f})"
+        )
+    for key, color in (("fabrik", "tab:blue"), ("ccd", "tab:orange")):
+        value = data["paper"][f"{key}_mean_iterations"]
+        ax.axhline(value, color=color, ls="--", lw=0.9, alpha=0.7)
+        ax.text(db.r_min, value * 1.03, f"paper {LABELS[key]} {value:.2f}", fontsize=7, color=color)
+    ax.set_xlabel("distance of target from the base axis (m)")
+    ax.set_ylabel("mean iterations")
+    ax.set_title(
+        f"CCD variants on the Table 1 database ({len(r)} SCARA targets, 0.01 m, paper-only); "
+        "classic = least squares here",
+        fontsize=9,
+    )
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    _footer(fig, data["machine"])
+    return [_save(fig, outdir / "ccd_variants.png")]
