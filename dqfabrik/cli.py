@@ -24,8 +24,6 @@ MAX_TARGETS = 1_000_000
 """Ceiling on every target count: a million targets already take hours and gigabytes."""
 BYTES_PER_TARGET = 3000
 """Peak memory per Table 1 target, measured (121 MB at 240 targets, 141 MB at 7,200)."""
-MIN_TABLE1_TARGETS = 24
-"""Table 1 spreads its targets over 24 rings of distance from the base: at least one each."""
 
 _EXAMPLES = """\
 examples:
@@ -227,12 +225,6 @@ def _check_counts(args: argparse.Namespace) -> str | None:
                 f"{_size(value * BYTES_PER_TARGET)} of memory "
                 f"({BYTES_PER_TARGET / 1000:.0f} kB per target, measured)"
             )
-    table1 = args.subcommand in ("table1", "all")
-    if table1 and args.targets is not None and args.targets < MIN_TABLE1_TARGETS:
-        return (
-            f"--targets {args.targets}: table1 needs at least {MIN_TABLE1_TARGETS} "
-            "(one per ring of distance from the base)"
-        )
     return None
 
 

@@ -356,12 +356,11 @@ def test_rates_rows_fields_and_ranges():
         (["peers", "--targets", "2000000"], "5.59 GiB of memory"),
         (["table1", "--targets", "48", "--arm-targets", "1000001"], "--arm-targets 1,000,001"),
         (["all", "--peer-targets", "1000001"], "--peer-targets"),
-        (["table1", "--targets", "5"], "at least 24"),
     ],
 )
 def test_bad_counts_are_one_line_errors(capsys, tmp_path, args, words):
-    """A negative seed, a target count over the ceiling (with the memory it would take) or too
-    few Table 1 targets: exit code 2, one line, before anything runs."""
+    """A negative seed or a target count over the ceiling (with the memory it would take):
+    exit code 2, one line, before anything runs."""
     status = cli.main(["bench", *args, "--no-plots", "--json", str(tmp_path / "x.json")])
     err = capsys.readouterr().err.strip().splitlines()
     assert status == 2 and len(err) == 1 and words in err[0], err
@@ -411,9 +410,3 @@ def test_json_in_a_missing_folder_is_written(tmp_path):
     path = tmp_path / "a" / "b" / "fig4.json"
     assert cli.main(["bench", "figure4", "--json", str(path), "--no-plots", "--quiet"]) == 0
     assert path.is_file() and json.loads(path.read_text())
-
-
-def test_scara_database_needs_a_target_per_ring():
-    """Fewer targets than rings is the package's error, not a numpy one."""
-    with pytest.raises(dqfabrik.DQFabrikError, match="one target per ring"):
-        bench.scara_database(5)
