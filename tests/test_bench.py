@@ -413,7 +413,9 @@ def test_json_in_a_missing_folder_is_written(tmp_path):
     assert path.is_file() and json.loads(path.read_text())
 
 
-def test_scara_database_needs_a_target_per_ring():
-    """Fewer targets than rings is the package's error, not a numpy one."""
-    with pytest.raises(dqfabrik.DQFabrikError, match="one target per ring"):
-        bench.scara_database(5)
+def test_scara_database_needs_targets_and_rings():
+    """No targets or no rings is the package's error, not a numpy one (fewer targets than
+    rings spread one per ring: tests/test_bench_variants.py)."""
+    for kw in ({"n": 0}, {"n": 5, "rings": 0}):
+        with pytest.raises(dqfabrik.DQFabrikError, match="need n >= 1 and rings >= 1"):
+            bench.scara_database(**kw)

@@ -179,10 +179,8 @@ def scara_database(
         from .. import robots
 
         chain = robots.load("scara")
-    if rings < 1 or n < rings:
-        raise DQFabrikError(
-            f"need rings >= 1 and n >= rings (one target per ring), got n={n}, rings={rings}"
-        )
+    if rings < 1 or n < 1:
+        raise DQFabrikError(f"need n >= 1 and rings >= 1, got n={n}, rings={rings}")
     geo = scara_geometry(chain)
     rng = np.random.default_rng(seed)
     start_q = chain.default_q()
