@@ -60,14 +60,15 @@ def joint_updates(trace, tol: float) -> int:
     return int(np.sum(trace.joint[: last + 1] >= 0))
 
 
-def _quiet_progress(total: int, label: str, show: bool):
-    class _Quiet:
-        def update(self, n: int = 1) -> None:
-            pass
+class _Quiet:
+    def update(self, n: int = 1) -> None:
+        pass
 
-        def close(self) -> float:
-            return 0.0
+    def close(self) -> float:
+        return 0.0
 
+
+def _quiet_progress(total: int, label: str, show: bool) -> Progress | _Quiet:
     return Progress(total, label) if show else _Quiet()
 
 
