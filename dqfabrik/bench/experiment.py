@@ -22,7 +22,8 @@ with ``seed`` = the target's index (as ``dqfabrik bench table1`` does), whatever
 A target's time is its share of the batch call's wall time plus its own re-solve if it had
 one (throughput, not the latency of a single ``solve``). The re-solves cost: on 2,000 SCARA
 rings (8 % of FABRIK's solves restart) the run took 4.7 s against 0.35 s for the batch calls
-alone; ``exact=False`` keeps the batch's answers (deterministic for a given ``chunk``, but a
+alone, on 1,000 full-pose puma560 targets with the default settings (39 %) 26 s against 1.4 s
+(shared machine, load about 5); ``exact=False`` keeps the batch's answers (deterministic for a given ``chunk``, but a
 restarted target's answer then depends on which targets share its chunk).
 """
 
