@@ -95,7 +95,24 @@ def add_environment(target: Target, robot: Robot) -> list[viser.SceneNodeHandle]
     return [grid, base]
 
 
-class RobotLayer:
+class _Layer:
+    """Scene nodes under one ``root`` node: shown, hidden and removed together."""
+
+    root: viser.SceneNodeHandle
+
+    @property
+    def visible(self) -> bool:
+        return self.root.visible
+
+    @visible.setter
+    def visible(self, value: bool) -> None:
+        self.root.visible = bool(value)
+
+    def remove(self) -> None:
+        self.root.remove()  # takes the nodes under it along
+
+
+class RobotLayer(_Layer):
     """A robot's real visual geometry (``ViserUrdf``) under the frame ``name``, posed by ``q``.
 
     ``color``: ``None`` for the URDF's own materials, or ``(r, g, b, a)`` in 0..1 for a flat,
@@ -142,17 +159,6 @@ class RobotLayer:
             if frame.name.count("/") == depth:
                 frame.visible = bool(visible)
 
-    @property
-    def visible(self) -> bool:
-        return self.root.visible
-
-    @visible.setter
-    def visible(self, value: bool) -> None:
-        self.root.visible = bool(value)
-
-    def remove(self) -> None:
-        self.root.remove()  # takes the URDF's nodes with it
-
 
 def _hide_or_set(handle: viser.SceneNodeHandle, n: int, **arrays: np.ndarray) -> None:
     """Set array props of ``handle``, or hide it when there are no elements."""
@@ -164,7 +170,7 @@ def _hide_or_set(handle: viser.SceneNodeHandle, n: int, **arrays: np.ndarray) ->
     handle.visible = True
 
 
-class GhostLayer:
+class GhostLayer(_Layer):
     """Translucent copies of the robot (one batched-mesh node per link, one instance per ghost)
     and thin stage skeletons (line segments), under ``name``."""
 
@@ -244,11 +250,8 @@ class GhostLayer:
             handle.visible = False
         self.skeleton.visible = False
 
-    def remove(self) -> None:
-        self.root.remove()
 
-
-class StepLayer:
+class StepLayer(_Layer):
     """The current step, bold: its skeleton, its joints, the joint that moved most and, for a
     forward stage, the gap between the detached base and its place."""
 
@@ -345,11 +348,8 @@ class StepLayer:
         for h in (self.lines, self.joints, self.moved, self.gap, self.aim_points, self.aim_lines):
             h.visible = False
 
-    def remove(self) -> None:
-        self.root.remove()
 
-
-class TrailLayer:
+class TrailLayer(_Layer):
     """End-effector trails per method and the demo's target points (the paper's Figure 6)."""
 
     def __init__(self, target: Target, robot: Robot, name: str = "/trails") -> None:
@@ -398,17 +398,14 @@ class TrailLayer:
         cols = np.broadcast_to(np.array(METHOD_COLORS[method], np.uint8), segs.shape).copy()
         _hide_or_set(self.lines[method], len(segs), points=segs, colors=cols)
 
-    def remove(self) -> None:
-        self.root.remove()
 
-
-class ReachLayer:
+class ReachLayer(_Layer):
     """A translucent sphere of the arm's reach about its first joint, shown when a target lies
     beyond it."""
 
     def __init__(self, target: Target, robot: Robot, name: str = "/reach") -> None:
         chain = robot.chain
-        self.sphere = target.scene.add_icosphere(
+        self.root = target.scene.add_icosphere(
             name,
             radius=float(chain.reach),
             color=(150, 150, 160),
@@ -420,19 +417,8 @@ class ReachLayer:
             visible=False,
         )
 
-    @property
-    def visible(self) -> bool:
-        return self.sphere.visible
 
-    @visible.setter
-    def visible(self, value: bool) -> None:
-        self.sphere.visible = bool(value)
-
-    def remove(self) -> None:
-        self.sphere.remove()
-
-
-class ArmLayers:
+class ArmLayers(_Layer):
     """One method's arm in the scene: the robot, its ghosts and step skeleton, and a label,
     under a frame at ``offset`` (the compare arm stands beside the main one, with a copy of
     the target)."""
@@ -509,14 +495,6 @@ class ArmLayers:
         self.target.wxyz = dq.quat_from_matrix(pose[:3, :3])
         self.target.position = pose[:3, 3]
         self.target.visible = True
-
-    @property
-    def visible(self) -> bool:
-        return self.root.visible
-
-    @visible.setter
-    def visible(self, value: bool) -> None:
-        self.root.visible = bool(value)
 
     def remove(self) -> None:
         for layer in (self.robot, self.ghosts, self.step):
