@@ -22,6 +22,9 @@ from . import dq
 from .chain import Chain
 
 _TINY = 1e-30
+# Below this fraction of sum_k |p_k| |d_k| the sums of :func:`aim` are rounding noise (a point
+# lying on the axis up to rounding, ~1e-16 of its distance): no information, no turn.
+AIM_REL = 1e-9
 _EYE3 = np.eye(3)
 # [a]_x, the cross-product matrix of a, as a[_SKEW_IDX] * _SKEW_SGN.
 _SKEW_IDX = np.array([[0, 2, 1], [2, 0, 0], [1, 0, 0]])
@@ -44,17 +47,22 @@ def z_quats(z: np.ndarray, axes: np.ndarray) -> np.ndarray:
     return np.concatenate([z.real[..., None], z.imag[..., None] * axes], axis=-1)
 
 
-def half_angle(c: np.ndarray, s: np.ndarray) -> np.ndarray:
+def half_angle(c: np.ndarray, s: np.ndarray, size: np.ndarray | None = None) -> np.ndarray:
     """The half-angle pair of the angle whose cosine and sine are proportional to ``c``, ``s``.
 
     This is eq. (24)'s ``[1 + u.v, u x v]`` in the plane of one axis, normalised: the paper
     leaves it unnormalised, and it vanishes for a half turn. Here it is the principal square
     root of ``(c + i s) / |c + i s|`` (an algebraic function, no trigonometry), well defined
-    for every angle, half turns included. No information (``c = s = 0``) gives the identity.
+    for every angle, half turns included. No information gives the identity: ``c = s = 0``, or
+    ``|c + i s|`` at most ``AIM_REL * size`` when the caller gives the size of the terms
+    (an absolute threshold would let rounding noise of that size decide the angle).
     """
     h = np.sqrt(c + 1j * s)
     r = np.abs(h)
-    return np.where(r > _TINY, h / np.where(r > _TINY, r, 1.0), 1.0)
+    info = r > _TINY
+    if size is not None:
+        info &= np.hypot(c, s) > AIM_REL * size
+    return np.where(info, h / np.where(info, r, 1.0), 1.0)
 
 
 # ---------------------------------------------------------------------------------- limits
@@ -156,7 +164,9 @@ def aim(origin: np.ndarray, axis: np.ndarray, src: np.ndarray, dst: np.ndarray) 
 
     Gap in the paper: a point on the axis, or a line vector of zero length, has no direction
     in the plane. Such points add nothing to the sums, and if no point carries any
-    information the turn is the identity.
+    information the turn is the identity. "No information" is relative to the sizes of the
+    points (:data:`AIM_REL`): a joint whose axis passes through the tip (up to rounding) keeps
+    its angle in a position-only solve instead of turning by an angle decided by noise.
     """
     p = src - origin[:, None, :]
     d = dst - origin[:, None, :]
@@ -167,7 +177,8 @@ def aim(origin: np.ndarray, axis: np.ndarray, src: np.ndarray, dst: np.ndarray) 
     ma = np.matmul(m, axis[:, :, None])[:, :, 0]
     c = flat[:, 0] + flat[:, 4] + flat[:, 8] - np.sum(axis * ma, axis=-1)
     s = np.sum(axis * (flat[:, _VEE_A] - flat[:, _VEE_B]), axis=-1)
-    return half_angle(c, s)
+    size = np.sum(np.sqrt(np.sum(p * p, axis=-1) * np.sum(d * d, axis=-1)), axis=-1)
+    return half_angle(c, s, size)
 
 
 def turn_matrix(axis: np.ndarray, h: np.ndarray) -> np.ndarray:

@@ -15,7 +15,8 @@ Stopping and restarting (gaps the paper leaves open):
   the attempt stalls.
 * Stalls and unreachable targets: an attempt (or its refine phase) that has not improved its
   best score by 1% for ``PATIENCE`` iterations has stalled; the target then restarts from a
-  random configuration inside the limits (seeded by ``seed``), as TRAC-IK does, up to
+  random configuration inside the limits, as TRAC-IK does, drawn from ``seed`` and the target
+  alone (:mod:`dqfabrik._random`: a batch gives each target its own ``solve``'s answer), up to
   ``MAX_ATTEMPTS`` and the iteration budget. A target farther from the first joint than the
   summed link lengths gets one attempt only. The answer is the best configuration over all
   attempts, so an unreachable target ends as close as the arm got, with finite errors and
@@ -27,6 +28,8 @@ Stopping and restarting (gaps the paper leaves open):
 
 from __future__ import annotations
 
+import numbers
+import weakref
 from dataclasses import dataclass, field, replace
 from functools import partial
 
@@ -35,6 +38,7 @@ import numpy as np
 from . import dq
 from ._context import Context
 from ._kernels import half_sine_to_angle, pose_errors, z_from_angles
+from ._random import target_keys, uniforms
 from .ccd import ccd_iteration
 from .chain import Chain
 from .errors import DQFabrikError
@@ -58,10 +62,22 @@ _IDENTITY = dq.identity()
 # ------------------------------------------------------------------------------- input
 
 
-def _parse_targets(targets: np.ndarray, batch: bool) -> tuple[np.ndarray, bool]:
-    """Targets as unit DQs ``(N, 8)`` and whether they carry an orientation."""
-    arr = np.asarray(targets, dtype=float)
+MAX_DISTANCE = 1e6  # m: targets farther from the base are refused (far beyond any arm)
+_KINDS = "iuf"  # numpy dtype kinds a target or q0 may have: integers and reals
+
+
+def _parse_targets(targets: np.ndarray, batch: bool) -> tuple[np.ndarray, bool, np.ndarray]:
+    """Targets as unit DQs ``(N, 8)``, whether they carry an orientation, and the targets as
+    given, as float64 rows ``(N, m)`` (``m`` = 3, 8 or 16; they key the restarts)."""
     what = "targets" if batch else "target"
+    try:
+        arr = np.asarray(targets)
+    except Exception as exc:  # ragged nested sequences and the like
+        raise DQFabrikError(f"{what} must be an array of real numbers ({exc})") from None
+    if arr.dtype.kind not in _KINDS:
+        got = type(targets).__name__ if arr.dtype.kind == "O" else f"dtype {arr.dtype}"
+        raise DQFabrikError(f"{what} must be an array of real numbers, got {got}")
+    arr = arr.astype(float, copy=False)
     if batch:
         ok = (arr.ndim == 2 and arr.shape[1] in (3, 8)) or (
             arr.ndim == 3 and arr.shape[1:] == (4, 4)
@@ -76,6 +92,7 @@ def _parse_targets(targets: np.ndarray, batch: bool) -> tuple[np.ndarray, bool]:
         raise DQFabrikError(f"{what} of shape {arr.shape} contains NaN or inf")
     if not batch:
         arr = arr[None]
+    raw = arr.reshape(len(arr), -1)
     if arr.shape[1:] == (4, 4):
         rot = arr[:, :3, :3]
         err = np.abs(rot @ rot.transpose(0, 2, 1) - np.eye(3)).max(axis=(1, 2))
@@ -86,7 +103,7 @@ def _parse_targets(targets: np.ndarray, batch: bool) -> tuple[np.ndarray, bool]:
                 f"{what}: a (4, 4) target must be a rigid transform (orthonormal rotation, "
                 f"last row 0 0 0 1); {int(bad.sum())} of {len(arr)} are not"
             )
-        return dq.from_matrix(arr), True
+        return _near(dq.from_matrix(arr), what), True, raw
     if arr.shape[1] == 8:
         norm = np.linalg.norm(arr[:, :4], axis=1)
         dot = np.sum(arr[:, :4] * arr[:, 4:], axis=1)
@@ -96,13 +113,29 @@ def _parse_targets(targets: np.ndarray, batch: bool) -> tuple[np.ndarray, bool]:
                 f"{what}: an (8,) target must be a unit dual quaternion (|q_r| = 1, "
                 f"q_r . q_d = 0); {int(bad.sum())} of {len(arr)} are not"
             )
-        return dq.normalize(arr), True
-    return dq.from_translation(arr), False
+        return _near(dq.normalize(arr), what), True, raw
+    return _near(dq.from_translation(arr), what), False, raw
+
+
+def _near(tgt: np.ndarray, what: str) -> np.ndarray:
+    """``tgt`` if every target lies within ``MAX_DISTANCE`` of the base (per coordinate)."""
+    far = float(np.abs(dq.translation(tgt)).max())
+    if far > MAX_DISTANCE:
+        raise DQFabrikError(
+            f"{what}: a target {far:.3g} m from the base is refused; targets must lie within "
+            f"{MAX_DISTANCE:.0e} m of it"
+        )
+    return tgt
 
 
 def _parse_q0(chain: Chain, q0: np.ndarray | None, n: int, limits: bool) -> np.ndarray:
     if q0 is None:
         return np.broadcast_to(chain.default_q(), (n, chain.dof)).copy()
+    kind = np.asarray(q0).dtype.kind
+    if kind not in _KINDS:
+        raise DQFabrikError(
+            f"q0 must be an array of real numbers (rad), got {np.asarray(q0).dtype}"
+        )
     q = chain.check_q(q0, "q0")
     if q.ndim == 1:
         q = np.broadcast_to(q, (n, chain.dof))
@@ -185,16 +218,15 @@ def _run(
     targets: np.ndarray,
     q0: np.ndarray,
     max_iter: int,
-    seed: int,
+    keys: np.ndarray,
     trace: bool,
     has_orientation: bool,
 ) -> tuple[BatchResult, Trace | None]:
-    """Solve every target; ``has_orientation`` False (position targets) reports orientation
-    errors as 0."""
+    """Solve every target; ``keys (N,)`` seed each target's restarts (see :mod:`._random`);
+    ``has_orientation`` False (position targets) reports orientation errors as 0."""
     chain = ctx.chain
     n_targets = len(targets)
     iterate = fabrik_iteration if method == "fabrik" else ccd_iteration
-    rng = np.random.default_rng(seed)
     sample_lo = np.where(np.isfinite(chain.lower), chain.lower, -np.pi)
     sample_hi = np.where(np.isfinite(chain.upper), chain.upper, np.pi)
 
@@ -264,7 +296,8 @@ def _run(
             ]
             st.done[np.setdiff1d(stalled, fresh_start)] = True
             if fresh_start.size:
-                q_new = rng.uniform(sample_lo, sample_hi, size=(fresh_start.size, chain.dof))
+                u = uniforms(keys[fresh_start], st.attempts[fresh_start] * chain.dof, chain.dof)
+                q_new = sample_lo + (sample_hi - sample_lo) * u
                 st.z[fresh_start] = ctx.limits.clamp(z_from_angles(q_new))
                 fr = ctx.frames(st.z[fresh_start])
                 sc_new = score(fr, targets[fresh_start])
@@ -371,26 +404,75 @@ def _solve(
     """Check every argument, then run: the one path behind solve and solve_batch."""
     if not isinstance(chain, Chain):
         raise DQFabrikError(f"chain must be a dqfabrik.Chain, got {type(chain).__name__}")
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise DQFabrikError(f"method must be one of {METHODS}, got {method!r}")
-    for name, value in (("tol", tol), ("orientation_tol", orientation_tol)):
-        if not (np.isfinite(value) and value > 0):
-            raise DQFabrikError(f"{name} must be a positive number, got {value!r}")
-    budget = DEFAULT_MAX_ITER[method] if max_iter is None else int(max_iter)
-    if budget < 0:
-        raise DQFabrikError(f"max_iter must be >= 0, got {max_iter!r}")
-    tgt, has_ori = _parse_targets(targets, batch=batch)
-    ctx = Context.make(
+    tol = _positive("tol", tol)
+    orientation_tol = _positive("orientation_tol", orientation_tol, top=np.pi)
+    budget = DEFAULT_MAX_ITER[method] if max_iter is None else _integer("max_iter", max_iter)
+    seed = _integer("seed", seed, top=2**64 - 1)
+    flags = {
+        name: _flag(name, value)
+        for name, value in (
+            ("orientation", orientation),
+            ("limits", limits),
+            ("refine", refine),
+            ("fold_orientation", fold_orientation),
+            ("trace", trace),
+        )
+    }
+    tgt, has_ori, raw = _parse_targets(targets, batch=batch)
+    ctx = context(
         chain,
-        orientation=bool(orientation and has_ori),
-        limits=bool(limits),
-        fold_orientation=bool(fold_orientation),
-        refine=bool(refine),
-        tol=float(tol),
-        orientation_tol=float(orientation_tol),
+        orientation=flags["orientation"] and has_ori,
+        limits=flags["limits"],
+        fold_orientation=flags["fold_orientation"],
+        refine=flags["refine"],
+        tol=tol,
+        orientation_tol=orientation_tol,
     )
-    q_start = _parse_q0(chain, q0, len(tgt), limits)
-    return _run(ctx, method, tgt, q_start, budget, seed, trace, has_ori)
+    q_start = _parse_q0(chain, q0, len(tgt), flags["limits"])
+    keys = target_keys(seed, raw)
+    return _run(ctx, method, tgt, q_start, budget, keys, flags["trace"], has_ori)
+
+
+def _positive(name: str, value: object, top: float = np.inf) -> float:
+    """``value`` as a float in ``(0, top]``, else a DQFabrikError naming ``name``."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    if ok and np.isfinite(value) and 0 < value <= top:
+        return float(value)
+    bound = "a positive number" if top == np.inf else f"a number in (0, {top:.6g}]"
+    raise DQFabrikError(f"{name} must be {bound}, got {value!r}")
+
+
+def _integer(name: str, value: object, top: int = 2**62) -> int:
+    """``value`` as an int in ``[0, top]``, else a DQFabrikError naming ``name``."""
+    if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)):
+        raise DQFabrikError(f"{name} must be an integer, got {value!r}")
+    if not 0 <= int(value) <= top:
+        raise DQFabrikError(f"{name} must be an integer in [0, {top}], got {value!r}")
+    return int(value)
+
+
+def _flag(name: str, value: object) -> bool:
+    """``value`` as a bool (a bool, or the integers 0 and 1), else a DQFabrikError."""
+    if isinstance(value, (bool, np.bool_)) or (
+        isinstance(value, numbers.Integral) and value in (0, 1)
+    ):
+        return bool(value)
+    raise DQFabrikError(f"{name} must be True or False, got {value!r}")
+
+
+_CONTEXTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def context(chain: Chain, **options) -> Context:
+    """The :class:`Context` of ``chain`` and ``options``, made once and reused."""
+    per_chain = _CONTEXTS.setdefault(chain, {})
+    key = tuple(sorted(options.items()))
+    ctx = per_chain.get(key)
+    if ctx is None:
+        ctx = per_chain[key] = Context.make(chain, **options)
+    return ctx
 
 
 def solve(
@@ -419,10 +501,12 @@ def solve(
         q0: start configuration ``(dof,)`` in rad; default zeros moved inside the limits.
         orientation: control the orientation too (when the target has one).
         limits: keep every joint inside its limits.
-        tol: position tolerance (m). orientation_tol: orientation tolerance (rad).
-        max_iter: iteration budget over all attempts; ``None``: 300.
+        tol: position tolerance (m), > 0. orientation_tol: orientation tolerance (rad), in
+            ``(0, pi]``.
+        max_iter: iteration budget over all attempts (an integer >= 0); ``None``: 300.
         trace: also return every step (see :class:`~dqfabrik.result.Trace`).
-        seed: seeds the restarts.
+        seed: seeds the restarts (an integer >= 0); a target's restarts depend on ``seed``
+            and the target only.
         refine: beyond the paper: polish with damped least squares when the method slows down
             or stalls (trace stage ``"refine"``).
         fold_orientation: beyond the paper (FABRIK): carry the target frame through both

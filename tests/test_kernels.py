@@ -87,3 +87,34 @@ def test_limits_clamp_and_read_back(name):
     np.testing.assert_allclose(clamped[limits.limited], chain.upper[limits.limited], atol=1e-9)
     side = limits.side(limits.clamp(z_from_angles(outside[None])))[0]
     assert np.all(side[limits.limited] == 1)
+
+
+def test_aim_ignores_rounding_noise_relative_to_the_points():
+    """A point off the axis by rounding noise only (1e-16 of its size) carries no information:
+    the turn is the identity, not an angle decided by the noise (the absolute 1e-30 rule let
+    the last joint of ur5 spin at random in position-only solves)."""
+    axis = np.array([[0.0, 0.0, 1.0]])
+    src = np.array([[[1e-17, -2e-17, 0.4]]])
+    dst = np.array([[[0.3, -0.2, 0.1]]])
+    assert aim(np.zeros((1, 3)), axis, src, dst)[0] == 1.0
+    # A point really off the axis (1 um at 0.4 m) still gives its angle.
+    src = np.array([[[1e-6, 0.0, 0.4]]])
+    h = aim(np.zeros((1, 3)), axis, src, dst)[0]
+    assert np.angle(h**2) == pytest.approx(np.arctan2(-0.2, 0.3), abs=1e-9)
+
+
+@pytest.mark.parametrize("name", ["ur5", "iiwa7", "puma560"])
+def test_last_joint_through_the_tip_keeps_its_angle_in_position_solves(name):
+    """The last joint's axis passes through the tip: a position-only CCD attempt never turns it
+    (rounding noise used to), so its angle stays the start's (a restart draws a new one)."""
+    chain = dqfabrik.robots.load(name)
+    rng = np.random.default_rng(5)
+    q0 = chain.default_q() + 0.1
+    kept = 0
+    for _ in range(8):
+        q = q0 + rng.uniform(-0.5, 0.5, chain.dof)
+        res = dqfabrik.solve(chain, chain.fk(q)[:3, 3], method="ccd", q0=q0, refine=False)
+        if res.attempts == 1:
+            assert res.q[-1] == pytest.approx(q0[-1], abs=1e-12)
+            kept += 1
+    assert kept >= 4

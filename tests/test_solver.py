@@ -367,3 +367,21 @@ def test_trace_holds_every_attempt():
     firsts = [int(np.flatnonzero(tr.attempt == a)[0]) for a in range(res.attempts)]
     assert [tr.stage[i] for i in firsts] == ["start"] + ["restart"] * (res.attempts - 1)
     np.testing.assert_allclose(tr.q[tr.answer], res.q, atol=1e-9)
+
+
+def test_restarts_depend_on_seed_and_target_only():
+    """solve_batch(targets)[i] is solve(targets[i]) for every i, restarting targets included:
+    a target's restarts do not depend on the rest of the batch."""
+    chain, T = fk_targets("puma560", 12, seed=3)
+    P = T[:, :3, 3]
+    batch = dqfabrik.solve_batch(chain, P, seed=4)
+    assert np.any(batch.attempts > 1)
+    part = dqfabrik.solve_batch(chain, P[::-1][:5], seed=4)
+    for i in range(len(P)):
+        one = dqfabrik.solve(chain, P[i], seed=4)
+        assert one.iterations == batch.iterations[i] and one.attempts == batch.attempts[i]
+        np.testing.assert_allclose(one.q, batch.q[i], atol=1e-12)
+    np.testing.assert_allclose(part.q, batch.q[::-1][:5], atol=1e-12)
+    other = dqfabrik.solve_batch(chain, P, seed=5)
+    restarted = (batch.attempts > 1) & (other.attempts > 1)
+    assert not np.allclose(other.q[restarted], batch.q[restarted])
