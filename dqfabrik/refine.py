@@ -20,7 +20,18 @@ from . import dq
 from ._context import Context
 from ._kernels import pose_errors
 
-__all__ = ["dls_step"]
+__all__ = ["ACCEPT_MARGIN", "MIN_DAMPING", "RESIDUAL_DAMPING", "dls_step"]
+
+# The smallest damping (m): MIN_DAMPING, or RESIDUAL_DAMPING times the weighted pose error if
+# larger. A step along a direction the arm can barely move in (a singular value under the
+# damping) changes with rounding in the last bits of the Jacobian as residual / damping^2; with
+# a smaller floor the numpy and compiled paths part ways in refine phases stuck far from the
+# target (near-base targets), and the step there is mostly noise anyway. Near the target the
+# floor is far below the link lengths, so away from singularities the step is Gauss-Newton's.
+# (A damping that scales with the residual is a standard Levenberg-Marquardt choice.)
+MIN_DAMPING = 1e-4
+RESIDUAL_DAMPING = 0.1
+ACCEPT_MARGIN = 1e-12
 
 
 def _jacobian(ctx: Context, frames: np.ndarray) -> np.ndarray:
@@ -43,10 +54,15 @@ def _pose_residual(ctx: Context, frames: np.ndarray, target: np.ndarray) -> np.n
 
 
 def _damped_step(jac: np.ndarray, res: np.ndarray, lam: np.ndarray) -> np.ndarray:
-    """``J^T (J J^T + lam^2 I)^-1 res`` per row."""
-    rows = jac.shape[1]
-    jjt = jac @ jac.transpose(0, 2, 1) + (lam**2)[:, None, None] * np.eye(rows)
-    return (jac.transpose(0, 2, 1) @ np.linalg.solve(jjt, res[..., None]))[..., 0]
+    """``J^T (J J^T + lam^2 I)^-1 res`` per row, as the least-squares solution of
+    ``[J; lam I] x = [res; 0]`` by QR (the normal matrix would square the condition number,
+    and with it the effect of rounding near singular configurations)."""
+    n_rows, rows, dof = jac.shape
+    aug = np.concatenate([jac, lam[:, None, None] * np.eye(dof)], axis=1)
+    rhs = np.concatenate([res, np.zeros((n_rows, dof))], axis=1)
+    q, r = np.linalg.qr(aug)
+    qtb = np.matmul(q.transpose(0, 2, 1), rhs[..., None])
+    return np.linalg.solve(r, qtb)[..., 0]
 
 
 def dls_step(
@@ -77,11 +93,15 @@ def dls_step(
     trial = ctx.limits.clamp(z * (inc / np.abs(inc)))
     trial_frames = ctx.frames(trial)
     trial_cost = weighted_cost(ctx, trial_frames, target)
-    better = trial_cost < cost
+    # A step must lower the cost by more than rounding can (ACCEPT_MARGIN, relative): at a
+    # stationary point a trial that changes nothing but the last bits is refused, the same way
+    # on the numpy and the compiled path.
+    better = trial_cost < cost * (1.0 - ACCEPT_MARGIN)
     z_out = np.where(better[:, None], trial, z)
     frames_out = np.where(better[:, None, None], trial_frames, frames)
     lam_out = np.where(better, lam * 0.3, lam * 4.0)
-    return z_out, frames_out, np.clip(lam_out, 1e-6, 1e3)
+    floor = np.maximum(MIN_DAMPING, RESIDUAL_DAMPING * np.sqrt(cost))
+    return z_out, frames_out, np.clip(lam_out, floor, 1e3)
 
 
 def weighted_cost(ctx: Context, frames: np.ndarray, target: np.ndarray) -> np.ndarray:
