@@ -6,6 +6,7 @@
 """
 
 from . import dq, robots
+from ._fast import warmup
 from .chain import Chain
 from .errors import DQFabrikError
 from .result import BatchResult, IKResult, Trace
@@ -21,5 +22,6 @@ __all__ = [
     "robots",
     "solve",
     "solve_batch",
+    "warmup",
 ]
 __version__ = "0.1.0"

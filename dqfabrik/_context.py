@@ -59,6 +59,7 @@ class Context:
     chain: Chain
     limits: Limits
     orientation: bool
+    limits_on: bool
     fold_orientation: bool
     refine: bool
     scale: float
@@ -94,6 +95,7 @@ class Context:
             chain=chain,
             limits=Limits.of(chain, limits),
             orientation=orientation,
+            limits_on=limits,
             fold_orientation=fold_orientation,
             refine=refine,
             scale=scale,

@@ -35,7 +35,7 @@ from functools import partial
 
 import numpy as np
 
-from . import dq
+from . import _fast, dq
 from ._context import Context
 from ._kernels import half_sine_to_angle, pose_errors, z_from_angles
 from ._random import target_keys, uniforms
@@ -400,8 +400,12 @@ def _solve(
     max_iter: int | None,
     refine: bool,
     fold_orientation: bool,
+    jit: bool = True,
 ) -> tuple[BatchResult, Trace | None]:
-    """Check every argument, then run: the one path behind solve and solve_batch."""
+    """Check every argument, then run: the one path behind solve and solve_batch.
+
+    ``jit``: a batch may run on the compiled path (:mod:`dqfabrik._fast`) when it is ready;
+    False keeps it on numpy (the reference, for tests)."""
     if not isinstance(chain, Chain):
         raise DQFabrikError(f"chain must be a dqfabrik.Chain, got {type(chain).__name__}")
     if not isinstance(method, str) or method not in METHODS:
@@ -431,6 +435,13 @@ def _solve(
         orientation_tol=orientation_tol,
     )
     q_start = _parse_q0(chain, q0, len(tgt), flags["limits"])
+    if batch and jit:
+        key = (method, ctx.orientation, ctx.limits_on, ctx.fold_orientation, ctx.refine, tol,
+               orientation_tol, budget)  # fmt: skip
+        res = _fast.try_solve_batch(chain, key, raw, q_start, seed)
+        if res is not None:
+            return res, None
+    _fast.last_path = "numpy"
     keys = target_keys(seed, raw)
     return _run(ctx, method, tgt, q_start, budget, keys, flags["trace"], has_ori)
 
@@ -516,6 +527,14 @@ def solve(
     Returns:
         An :class:`~dqfabrik.result.IKResult`.
     """
+    # The compiled path answers when it is ready and takes every argument as given; otherwise
+    # (including any option or mode it does not know) the numpy path below answers.
+    fast = _fast.try_solve(
+        chain, target, method, q0, orientation, limits, tol, orientation_tol, max_iter, trace,
+        seed, refine, fold_orientation,
+    )  # fmt: skip
+    if fast is not None:
+        return fast
     if q0 is not None and np.ndim(q0) != 1:
         raise DQFabrikError(f"q0 must have shape ({chain.dof},), got shape {np.shape(q0)}")
     res, tr = _solve(
