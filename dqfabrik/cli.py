@@ -130,6 +130,9 @@ def _kwargs(name: str, args: argparse.Namespace) -> dict:
     if name == "rates":
         n = args.targets if args.subcommand == "rates" and args.targets is not None else 300
         return {"n": n, "progress": progress}
+    if name == "speed":
+        n = args.targets if args.subcommand == "speed" and args.targets is not None else 300
+        return {"n": n, "progress": progress}
     return {"progress": progress}
 
 

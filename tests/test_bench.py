@@ -245,11 +245,15 @@ def test_bench_all_runs_every_subcommand(tmp_path, monkeypatch):
     path = tmp_path / "all.json"
     assert cli.main(["bench", "all", "--targets", "30", "--json", str(path), "--no-plots"]) == 0
     data = json.loads(path.read_text())
-    assert [c[0] for c in calls] == ["table1", "figure4", "circle", "models", "peers", "rates"]
+    assert [c[0] for c in calls] == [
+        "table1", "figure4", "circle", "models", "peers", "rates", "speed"
+    ]  # fmt: skip
     assert (
         dict(calls)["table1"]["n"] == 30 and dict(calls)["peers"]["n"] == cli.DEFAULT_PEER_TARGETS
     )
-    assert set(data) == {"table1", "figure4", "circle", "models", "peers", "rates", "seconds"}
+    assert set(data) == {
+        "table1", "figure4", "circle", "models", "peers", "rates", "speed", "seconds"
+    }  # fmt: skip
 
 
 # ------------------------------------------------------------------------------- plots

@@ -8,6 +8,8 @@
 * ``models``: kuka_kr_z5, kuka_kr_y5 and puma560 reaching a target turned 90 deg about z
   (Figure 7).
 * ``peers``: ikpy beside FABRIK and CCD on the shipped 6- and 7-DOF arms.
+* ``rates``: success, iterations and time per shipped robot, method and settings.
+* ``speed``: the cost of one ``solve()``, compiled and numpy, beside ikpy (issue 9).
 
 Every success is checked with yourdfpy forward kinematics. matplotlib (plots) and ikpy
 (peers) are optional and imported only when used. Each benchmark is a function returning
@@ -40,6 +42,7 @@ from .experiments import (
     run_table1,
 )
 from .rates import format_rates, run_rates
+from .speed import format_speed, run_speed
 from .targets import ArmTargets, ScaraDatabase, arm_targets, scara_database
 
 __all__ = [
@@ -56,6 +59,7 @@ __all__ = [
     "run_models",
     "run_peers",
     "run_rates",
+    "run_speed",
     "run_table1",
     "scara_database",
 ]
@@ -117,6 +121,14 @@ BENCHMARKS: dict[str, Benchmark] = {
             "README's Measured tables; 300 FK targets per robot)",
             run_rates,
             format_rates,
+            None,
+        ),
+        Benchmark(
+            "speed",
+            "what one solve() costs on ur5: compiled and numpy paths, ikpy, a traced drag, "
+            "solve_batch throughput and compile times (300 FK targets; the README's speed table)",
+            run_speed,
+            format_speed,
             None,
         ),
     )

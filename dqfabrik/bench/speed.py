@@ -1,0 +1,367 @@
+"""``dqfabrik bench speed``: what one ``solve()`` costs, compiled and numpy, beside peers.
+
+ur5 (by default), FK targets from the default start (:func:`~dqfabrik.bench.targets.arm_targets`),
+every solver called through its public function, interleaved target by target in one process
+(the order of the solvers rotates from target to target), timed with ``time.perf_counter``.
+Success is judged by yourdfpy's forward kinematics of the returned joints (1 mm, and 1 degree
+for full pose) with every joint inside the limits. Rows:
+
+* FABRIK and CCD, position and full pose, on the compiled path (numba kernels) and on the
+  numpy path (the reference), and ikpy (the bench extra) on the same targets;
+* a drag: warm-started moves along a smooth joint path with ``trace=True``, the visualiser's
+  call;
+* ``solve_batch`` over ``batch`` targets (position), compiled and numpy: throughput, success
+  and mean iterations beside ``solve()`` on the same targets;
+* compile time in fresh processes: with an empty numba cache, and again with the cache warm
+  (import, warm-up and a first solve).
+
+TRAC-IK (pytracik) and Robotics Toolbox are reported as skipped when they are not installed (no
+adapter for them is written yet). The machine is named with its load average: on a shared
+machine the figures are noisy.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+
+import numpy as np
+
+from .. import _fast, robots
+from ..solver import solve, solve_batch
+from .peers import IkpySolver, ikpy_missing
+from .report import format_table, machine_info, machine_line
+from .targets import arm_targets
+from .verify import UrdfFK
+
+__all__ = ["format_speed", "run_speed"]
+
+POSITION_TOL = 1e-3
+ORIENTATION_TOL = math.radians(1.0)
+
+
+def _stats(seconds: list[float], iterations: list[int], success: np.ndarray) -> dict:
+    s = np.asarray(seconds)
+    it = np.asarray(iterations)
+    total_it = int(it.sum())
+    return {
+        "n": len(s),
+        "success_rate": round(float(np.mean(success)), 4),
+        "median_ms": round(1e3 * float(np.median(s)), 4),
+        "p90_ms": round(1e3 * float(np.percentile(s, 90)), 4),
+        "mean_iterations": round(float(it.mean()), 2) if len(it) else None,
+        "us_per_iteration": round(1e6 * float(s.sum()) / total_it, 2) if total_it else None,
+    }
+
+
+def _compile_times(timeout: float = 900.0) -> dict:
+    """Seconds to ``import dqfabrik; dqfabrik.warmup(); solve(...)`` in a fresh process with an
+    empty numba cache, then again with that cache warm."""
+    code = textwrap.dedent(
+        """
+        import time
+        t0 = time.perf_counter()
+        import numpy as np
+        import dqfabrik
+        t1 = time.perf_counter()
+        ok = dqfabrik.warmup()
+        t2 = time.perf_counter()
+        chain = dqfabrik.robots.load("ur5")
+        dqfabrik.solve(chain, np.array([0.3, 0.2, 0.4]))
+        t3 = time.perf_counter()
+        print(ok, t1 - t0, t2 - t1, t3 - t0)
+        """
+    )
+    out = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        env.pop("DQFABRIK_JIT", None)
+        for label in ("empty_cache", "warm_cache"):
+            run = subprocess.run(
+                [sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                timeout=timeout,
+            )  # fmt: skip
+            if run.returncode != 0:
+                out[label] = {"error": run.stderr.strip().splitlines()[-1:]}
+                continue
+            ok, imp, warm, first = run.stdout.split()
+            out[label] = {
+                "compiled": ok == "True",
+                "import_s": round(float(imp), 3),
+                "warmup_s": round(float(warm), 3),
+                "import_to_first_solve_s": round(float(first), 3),
+            }
+    return out
+
+
+def _drag_path(chain, n: int, seed: int) -> np.ndarray:
+    """``n`` joint vectors along a smooth random path inside the limits (about 1 degree per
+    joint per step), the kind of motion a drag in the visualiser makes."""
+    rng = np.random.default_rng(seed)
+    lo = np.maximum(chain.lower, -np.pi)
+    hi = np.minimum(chain.upper, np.pi)
+    q = np.clip(chain.default_q() + 0.3, lo, hi)
+    vel = np.zeros(chain.dof)
+    out = np.empty((n, chain.dof))
+    for i in range(n):
+        vel = 0.9 * vel + 0.1 * rng.normal(scale=0.02, size=chain.dof)
+        q = np.clip(q + vel, lo, hi)
+        out[i] = q
+    return out
+
+
+def run_speed(
+    n: int = 300,
+    seed: int = 2026,
+    *,
+    robot: str = "ur5",
+    batch: int = 7200,
+    peers: bool = True,
+    compile_times: bool = True,
+    progress: bool = True,
+) -> tuple[dict, dict]:
+    """The speed table on ``n`` targets of ``robot``; JSON-ready data."""
+    chain = robots.load(robot)
+    fk = UrdfFK(robots.path(robot), chain)
+    tg = arm_targets(chain, n, seed)
+    load_before = os.getloadavg() if hasattr(os, "getloadavg") else None
+    data: dict = {
+        "robot": robot,
+        "n_targets": n,
+        "tolerance_m": POSITION_TOL,
+        "orientation_tolerance_rad": ORIENTATION_TOL,
+        "targets": "tip poses at joint vectors uniform inside the limits (seeded); q0 = default",
+        "timing": "public solve() per target, solvers interleaved target by target (order "
+        "rotating), time.perf_counter; success by yourdfpy FK",
+        "machine": machine_info() | {"numba": _numba_version(), "load_average_before": load_before},
+        "rows": [],
+        "skipped": [],
+    }
+    t_c = time.perf_counter()
+    compiled = _fast.warmup()
+    data["in_process_warmup_s"] = round(time.perf_counter() - t_c, 3)
+    if not compiled:
+        data["skipped"].append(f"compiled path unavailable ({_fast.status()})")
+
+    solvers: list[tuple[str, str, object]] = []
+    for method in ("fabrik", "ccd"):
+        if compiled:
+            solvers.append((method, "compiled", None))
+        solvers.append((method, "numpy", None))
+    ik = None
+    if peers:
+        missing = ikpy_missing()
+        if missing:
+            data["skipped"].append(f"ikpy: {missing}")
+        else:
+            ik = IkpySolver(robots.path(robot), chain)
+            solvers.append(("ikpy", f"ikpy {ik.version}", ik))
+    for name, module in (("TRAC-IK", "pytracik"), ("Robotics Toolbox ik_LM", "roboticstoolbox")):
+        note = "not installed" if _missing(module) else "installed, but no adapter written yet"
+        data["skipped"].append(f"{name} ({module}): {note}")
+
+    q0 = chain.default_q()
+    for kind in ("position", "pose"):
+        targets = tg.positions if kind == "position" else tg.poses
+        seconds = {i: [] for i in range(len(solvers))}
+        iters = {i: [] for i in range(len(solvers))}
+        qs = {i: np.zeros((n, chain.dof)) for i in range(len(solvers))}
+        for k in range(n):
+            order = np.roll(np.arange(len(solvers)), k)
+            for i in order:
+                method, path, peer = solvers[i]
+                if peer is not None:
+                    q, sec = peer.solve(tg.poses[k], q0, kind == "pose")
+                    qs[i][k] = q
+                    seconds[i].append(sec)
+                    continue
+                t = time.perf_counter()
+                if path == "numpy":
+                    with _fast.numpy_only():
+                        res = solve(chain, targets[k], method=method, seed=k)
+                else:
+                    res = solve(chain, targets[k], method=method, seed=k)
+                seconds[i].append(time.perf_counter() - t)
+                iters[i].append(res.iterations)
+                qs[i][k] = res.q
+        otol = ORIENTATION_TOL if kind == "pose" else None
+        for i, (method, path, _) in enumerate(solvers):
+            check = fk.check(qs[i], targets, tol=POSITION_TOL, orientation_tol=otol)
+            row = {"solver": method, "path": path, "targets": kind}
+            row |= _stats(seconds[i], iters[i], check.success)
+            data["rows"].append(row)
+        if progress:
+            print(f"speed {kind}: done", file=sys.stderr, flush=True)
+
+    # A drag: warm-started moves with trace=True, as the visualiser solves.
+    path_q = _drag_path(chain, n, seed)
+    poses = chain.fk(path_q)
+    for path in (["compiled"] if compiled else []) + ["numpy"]:
+        for method in ("fabrik", "ccd"):
+            q_prev = path_q[0]
+            sec, its, qs = [], [], np.zeros((n, chain.dof))
+            for k in range(n):
+                t = time.perf_counter()
+                if path == "numpy":
+                    with _fast.numpy_only():
+                        res = solve(chain, poses[k], method=method, q0=q_prev, trace=True)
+                else:
+                    res = solve(chain, poses[k], method=method, q0=q_prev, trace=True)
+                sec.append(time.perf_counter() - t)
+                its.append(res.iterations)
+                qs[k] = res.q
+                q_prev = res.q
+            check = fk.check(qs, poses, tol=POSITION_TOL, orientation_tol=ORIENTATION_TOL)
+            row = {"solver": method, "path": path, "targets": "drag (pose, trace)"}
+            data["rows"].append(row | _stats(sec, its, check.success))
+    if progress:
+        print("speed drag: done", file=sys.stderr, flush=True)
+
+    # Batches: throughput, and the same answers as solve() one by one.
+    if batch:
+        bt = arm_targets(chain, batch, seed + 1).positions
+        bcheck = {}
+        for path in (["compiled"] if compiled else []) + ["numpy"]:
+            walls = []
+            for _ in range(3):
+                t = time.perf_counter()
+                if path == "numpy":
+                    with _fast.numpy_only():
+                        res = solve_batch(chain, bt)
+                else:
+                    res = solve_batch(chain, bt)
+                walls.append(time.perf_counter() - t)
+            check = fk.check(res.q, bt, tol=POSITION_TOL)
+            bcheck[path] = res
+            data["rows"].append(
+                {
+                    "solver": "fabrik",
+                    "path": path,
+                    "targets": f"batch of {batch} (position)",
+                    "n": batch,
+                    "success_rate": round(float(check.success.mean()), 4),
+                    "mean_iterations": round(float(res.iterations.mean()), 2),
+                    "solves_per_second": round(batch / min(walls)),
+                    "best_of_3_wall_s": round(min(walls), 4),
+                }
+            )
+        if compiled:
+            one = [solve(chain, t) for t in bt]
+            same = all(
+                r.iterations == bcheck["compiled"].iterations[i]
+                and r.attempts == bcheck["compiled"].attempts[i]
+                for i, r in enumerate(one)
+            )
+            data["batch_equals_solve_one_by_one"] = bool(same)
+            data["batch_solve_one_by_one_mean_iterations"] = round(
+                float(np.mean([r.iterations for r in one])), 2
+            )
+        if progress:
+            print("speed batch: done", file=sys.stderr, flush=True)
+
+    if compile_times:
+        data["compile"] = _compile_times()
+    data["machine"]["load_average_after"] = os.getloadavg() if hasattr(os, "getloadavg") else None
+    _speedups(data)
+    return data, {}
+
+
+def _speedups(data: dict) -> None:
+    """Each compiled row's median speed-up over ikpy (same targets) and over numpy."""
+    by = {(r["solver"], r["path"], r["targets"]): r for r in data["rows"]}
+    for r in data["rows"]:
+        if r["path"] != "compiled" or "median_ms" not in r:
+            continue
+        ref = by.get((r["solver"], "numpy", r["targets"]))
+        if ref:
+            r["speedup_vs_numpy"] = round(ref["median_ms"] / r["median_ms"], 1)
+        peer = next((p for k, p in by.items() if k[0] == "ikpy" and k[2] == r["targets"]), None)
+        if peer:
+            r["speedup_vs_ikpy"] = round(peer["median_ms"] / r["median_ms"], 1)
+
+
+def _missing(module: str) -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec(module) is None
+
+
+def _numba_version() -> str | None:
+    try:
+        from importlib.metadata import version
+
+        return version("numba")
+    except Exception:
+        return None
+
+
+def format_speed(data: dict) -> str:
+    """The speed table, the batch rows, compile times and the machine."""
+    rows = []
+    for r in data["rows"]:
+        if "median_ms" not in r:
+            continue
+        rows.append(
+            [
+                f"{r['solver']} {r['targets']}",
+                r["path"],
+                f"{100 * r['success_rate']:.1f}%",
+                f"{r['median_ms']:.3f}",
+                f"{r['p90_ms']:.3f}",
+                "-" if r["mean_iterations"] is None else f"{r['mean_iterations']:.1f}",
+                "-" if r["us_per_iteration"] is None else f"{r['us_per_iteration']:.1f}",
+                r.get("speedup_vs_ikpy", "-"),
+            ]
+        )
+    title = (
+        f"solve() on {data['robot']}, {data['n_targets']} FK targets from the default start "
+        "(drag: warm-started, trace=True); success by yourdfpy (1 mm; pose also 1 deg)"
+    )
+    header = ["solver / targets", "path", "success", "median ms", "p90 ms", "mean it",
+              "us/it", "x ikpy"]  # fmt: skip
+    out = [format_table(header, rows, title)]
+    batch = [
+        [r["targets"], r["path"], f"{100 * r['success_rate']:.1f}%", f"{r['mean_iterations']:.2f}",
+         f"{r['solves_per_second']:,}"]
+        for r in data["rows"] if "solves_per_second" in r
+    ]  # fmt: skip
+    if batch:
+        out.append(
+            format_table(
+                ["solve_batch", "path", "success", "mean it", "solves/s"], batch, "Batches"
+            )
+        )
+        if "batch_equals_solve_one_by_one" in data:
+            out.append(
+                "compiled batch equals solve() one by one (iterations, attempts): "
+                f"{data['batch_equals_solve_one_by_one']}; solve() mean iterations "
+                f"{data['batch_solve_one_by_one_mean_iterations']}"
+            )
+    comp = data.get("compile")
+    if comp:
+        parts = []
+        for label, c in comp.items():
+            if "error" in c:
+                parts.append(f"{label}: failed {c['error']}")
+            else:
+                parts.append(
+                    f"{label.replace('_', ' ')}: warm-up {c['warmup_s']:.2f} s, import to "
+                    f"first solve {c['import_to_first_solve_s']:.2f} s"
+                )
+        out.append("compile (fresh process): " + "; ".join(parts))
+    for note in data["skipped"]:
+        out.append(f"skipped: {note}")
+    m = data["machine"]
+    out.append(machine_line(m) + f"; numba {m.get('numba')}")
+    load = m.get("load_average_before"), m.get("load_average_after")
+    if load[0] is not None:
+        out.append(
+            f"load average (1/5/15 min) before {tuple(round(x, 2) for x in load[0])}, after "
+            f"{tuple(round(x, 2) for x in load[1])}: a shared machine makes these figures noisy"
+        )
+    return "\n\n".join(out)
