@@ -147,21 +147,25 @@ def quat_matrix(q, m):
 def fk(z, axes, offsets, frames):
     """Joint frames and tip ``frames (dof + 1, 8)`` from half-angle pairs (``Chain``'s FK)."""
     n = z.shape[0]
-    local = np.empty(8)
     for j in range(n):
         r0 = z[j].real
         s = z[j].imag
         r1, r2, r3 = s * axes[j, 0], s * axes[j, 1], s * axes[j, 2]
         o = offsets[j]
-        a = qmul(o[0], o[1], o[2], o[3], r0, r1, r2, r3)
-        b = qmul(o[4], o[5], o[6], o[7], r0, r1, r2, r3)
-        for k in range(4):
-            local[k] = a[k]
-            local[4 + k] = b[k]
+        b0, b1, b2, b3 = qmul(o[0], o[1], o[2], o[3], r0, r1, r2, r3)
+        b4, b5, b6, b7 = qmul(o[4], o[5], o[6], o[7], r0, r1, r2, r3)
+        out = frames[j]
         if j == 0:
-            frames[0, :] = local
+            out[0], out[1], out[2], out[3] = b0, b1, b2, b3
+            out[4], out[5], out[6], out[7] = b4, b5, b6, b7
         else:
-            dqmul(frames[j - 1], local, frames[j])
+            a = frames[j - 1]
+            r = qmul(a[0], a[1], a[2], a[3], b0, b1, b2, b3)
+            d1 = qmul(a[0], a[1], a[2], a[3], b4, b5, b6, b7)
+            d2 = qmul(a[4], a[5], a[6], a[7], b0, b1, b2, b3)
+            for k in range(4):
+                out[k] = r[k]
+                out[4 + k] = d1[k] + d2[k]
     dqmul(frames[n - 1], offsets[n], frames[n])
 
 
@@ -492,7 +496,7 @@ def weighted_cost(frames, tgt, scale, orient):
 @njit(**_opts)
 def solve_core(
     axes, offsets, lim, samp, passes, wrist, fopt, iopt,
-    raw, q0, seed, trace, tr, qout, limout, stats, errs,
+    raw, q0, seed, trace, tr, qout, limout, stats, errs, ws,
 ):  # fmt: skip
     """Solve one target; returns the number of trace rows written (``-1 - status`` if the
     input is refused). ``qout``, ``limout`` ``(dof,)``; ``stats``: iterations, attempts,
@@ -504,8 +508,57 @@ def solve_core(
     has_ori = 1.0 if raw.shape[0] != 3 else 0.0
     folded = orient and fold
 
-    m = np.empty((3, 3))
-    tgt = np.empty(8)
+    # Scratch: carved out of the workspace (solve_many gives each thread one), no allocation.
+    wsf, wsc, wsb = ws
+    f8 = (n + 1) * 8
+    p3 = (n + 8) * 3
+    o = 0
+    frames = wsf[o : o + f8].reshape((n + 1, 8))
+    o += f8
+    shape = wsf[o : o + f8].reshape((n + 1, 8))
+    o += f8
+    rowf = wsf[o : o + f8].reshape((n + 1, 8))
+    o += f8
+    trial_frames = wsf[o : o + f8].reshape((n + 1, 8))
+    o += f8
+    tgt = wsf[o : o + 8]
+    base = wsf[o + 8 : o + 16]
+    ident = wsf[o + 16 : o + 24]
+    tmp = wsf[o + 24 : o + 32]
+    conj_tip = wsf[o + 32 : o + 40]
+    o += 40
+    m = wsf[o : o + 9].reshape((3, 3))
+    o += 9
+    old = wsf[o : o + p3].reshape((n + 8, 3))
+    o += p3
+    pts = wsf[o : o + p3].reshape((n + 8, 3))
+    o += p3
+    goal = wsf[o : o + p3].reshape((n + 8, 3))
+    o += p3
+    axes_b = wsf[o : o + 3 * n].reshape((n, 3))
+    o += 3 * n
+    have = wsf[o : o + 12].reshape((4, 3))
+    want = wsf[o + 12 : o + 24].reshape((4, 3))
+    wpts = wsf[o + 24 : o + 36].reshape((4, 3))
+    o += 36
+    jac = wsf[o : o + 6 * n].reshape((6, n))
+    o += 6 * n
+    jac2 = wsf[o : o + 6 * n].reshape((6, n))
+    o += 6 * n
+    res = wsf[o : o + 6]
+    o += 6
+    lin_a = wsf[o : o + (6 + n) * n].reshape((6 + n, n))
+    o += (6 + n) * n
+    lin_y = wsf[o : o + 6 + n]
+    o += 6 + n
+    step = wsf[o : o + n]
+    z = wsc[0:n]
+    trial = wsc[n : 2 * n]
+    best_z = wsc[2 * n : 3 * n]
+    blocked = wsb[0:n]
+    ident[:] = 0.0
+    ident[0] = 1.0
+
     status = parse_target(raw, tgt, m)
     if status != OK:
         return -1 - status
@@ -513,38 +566,12 @@ def solve_core(
         if not np.isfinite(q0[j]) or q0[j] < lim[j, 6] - 1e-9 or q0[j] > lim[j, 7] + 1e-9:
             return -1 - BAD_Q0
     key = target_key(seed, raw)
-
-    z = np.empty(n, dtype=np.complex128)
     for j in range(n):
         z[j] = clamp(complex(math.cos(0.5 * q0[j]), math.sin(0.5 * q0[j])), j, lim)
-    frames = np.empty((n + 1, 8))
-    shape = np.empty((n + 1, 8))
-    rowf = np.empty((n + 1, 8))
-    base = np.empty(8)
-    ident = np.zeros(8)
-    ident[0] = 1.0
-    tmp = np.empty(8)
-    conj_tip = np.empty(8)
-    old = np.empty((n + 8, 3))
-    pts = np.empty((n + 8, 3))
-    goal = np.empty((n + 8, 3))
-    axes_b = np.empty((n, 3))
-    have = np.empty((4, 3))
-    want = np.empty((4, 3))
-    wpts = np.empty((4, 3))
-    trial = np.empty(n, dtype=np.complex128)
-    trial_frames = np.empty((n + 1, 8))
-    jac = np.empty((6, n))
-    jac2 = np.empty((6, n))
-    res = np.empty(6)
-    lin_a = np.empty((6 + n, n))
-    lin_y = np.empty(6 + n)
-    step = np.empty(n)
-    blocked = np.zeros(n, dtype=np.bool_)
 
     fk(z, axes, offsets, frames)
     sc = score_of(frames, tgt, fopt, orient)
-    best_z = z.copy()
+    best_z[:] = z
     best_score = sc
     attempt_best = sc
     prev_score = sc
@@ -818,8 +845,18 @@ def solve_core(
     return nrow
 
 
+@njit(**_opts)
+def workspace(n):
+    """Scratch arrays for :func:`solve_core` on a ``n``-joint chain."""
+    f8 = (n + 1) * 8
+    p3 = (n + 8) * 3
+    size = 4 * f8 + 40 + 9 + 3 * p3 + 3 * n + 36 + 12 * n + 6 + (6 + n) * n + 6 + n + n
+    return np.empty(size), np.empty(3 * n, dtype=np.complex128), np.zeros(n, dtype=np.bool_)
+
+
 _PACK = "f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[:, ::1], i8[:, ::1], i8[::1], f8[::1], i8[::1]"
 _TRACE = "Tuple((f8[:, :, ::1], f8[:, ::1], i8[:, ::1], f8[:, ::1], f8[:, ::1]))"
+CHUNK = 16  # targets per parallel work item (one workspace each)
 
 
 @njit(
@@ -833,7 +870,7 @@ def solve_one(
     """One target (``solve``): see :func:`solve_core`."""
     return solve_core(
         axes, offsets, lim, samp, passes, wrist, fopt, iopt,
-        raw, q0, seed, trace, tr, qout, limout, stats, errs,
+        raw, q0, seed, trace, tr, qout, limout, stats, errs, workspace(axes.shape[0]),
     )  # fmt: skip
 
 
@@ -846,11 +883,14 @@ def solve_many(
     axes, offsets, lim, samp, passes, wrist, fopt, iopt,
     raw, q0, seed, qout, limout, stats, errs,
 ):  # fmt: skip
-    """Every target in parallel (``solve_batch``); returns the number of refused targets."""
+    """Every target in parallel (``solve_batch``), in chunks of ``CHUNK`` targets that share
+    one workspace; returns the number of refused targets."""
     n_targets = raw.shape[0]
     n = axes.shape[0]
-    bad = np.zeros(n_targets, dtype=np.int64)
-    for i in prange(n_targets):
+    n_chunks = (n_targets + CHUNK - 1) // CHUNK
+    bad = np.zeros(n_chunks, dtype=np.int64)
+    for c in prange(n_chunks):
+        ws = workspace(n)
         tr = (
             np.empty((0, n + 1, 8)),
             np.empty((0, 8)),
@@ -858,10 +898,11 @@ def solve_many(
             np.empty((0, 2)),
             np.empty((0, n)),
         )
-        rows = solve_core(
-            axes, offsets, lim, samp, passes, wrist, fopt, iopt,
-            raw[i], q0[i], seed, False, tr, qout[i], limout[i], stats[i], errs[i],
-        )  # fmt: skip
-        if rows < 0:
-            bad[i] = 1
+        for i in range(c * CHUNK, min((c + 1) * CHUNK, n_targets)):
+            rows = solve_core(
+                axes, offsets, lim, samp, passes, wrist, fopt, iopt,
+                raw[i], q0[i], seed, False, tr, qout[i], limout[i], stats[i], errs[i], ws,
+            )  # fmt: skip
+            if rows < 0:
+                bad[c] += 1
     return bad.sum()
