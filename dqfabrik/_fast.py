@@ -407,7 +407,17 @@ def try_solve_batch(
     limited = np.empty((n_targets, n), dtype=np.bool_)
     stats = np.empty((n_targets, 4), dtype=np.int64)
     errs = np.empty((n_targets, 2))
-    bad = jit.solve_many(*pack.args, raw, q_start, np.uint64(seed), q, limited, stats, errs)
+    # Threads only where each gets a few chunks of work: a thread with none still holds up the
+    # batch at the end of the parallel loop until the OS schedules it (ms on a busy machine).
+    import numba
+
+    before = numba.get_num_threads()
+    chunks = -(-n_targets // jit.CHUNK)
+    numba.set_num_threads(max(1, min(before, chunks // 4)))
+    try:
+        bad = jit.solve_many(*pack.args, raw, q_start, np.uint64(seed), q, limited, stats, errs)
+    finally:
+        numba.set_num_threads(before)
     if bad:
         return None
     last_path = "compiled"

@@ -22,6 +22,7 @@ machine the figures are noisy.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import subprocess
@@ -60,21 +61,25 @@ def _stats(seconds: list[float], iterations: list[int], success: np.ndarray) -> 
 
 
 def _compile_times(timeout: float = 900.0) -> dict:
-    """Seconds to ``import dqfabrik; dqfabrik.warmup(); solve(...)`` in a fresh process with an
-    empty numba cache, then again with that cache warm."""
+    """In a fresh process with an empty numba cache, then again with that cache warm: the
+    import, the first solve (answered by numpy while the kernels compile in the background),
+    and how long after that first call the compiled path is ready."""
     code = textwrap.dedent(
         """
         import time
         t0 = time.perf_counter()
         import numpy as np
         import dqfabrik
+        from dqfabrik import _fast
         t1 = time.perf_counter()
-        ok = dqfabrik.warmup()
-        t2 = time.perf_counter()
         chain = dqfabrik.robots.load("ur5")
+        t2 = time.perf_counter()
         dqfabrik.solve(chain, np.array([0.3, 0.2, 0.4]))
         t3 = time.perf_counter()
-        print(ok, t1 - t0, t2 - t1, t3 - t0)
+        path = _fast.last_path
+        ok = dqfabrik.warmup()
+        t4 = time.perf_counter()
+        print(ok, path, t1 - t0, t3 - t2, t4 - t2)
         """
     )
     out = {}
@@ -89,12 +94,13 @@ def _compile_times(timeout: float = 900.0) -> dict:
             if run.returncode != 0:
                 out[label] = {"error": run.stderr.strip().splitlines()[-1:]}
                 continue
-            ok, imp, warm, first = run.stdout.split()
+            ok, path, imp, first, ready = run.stdout.split()
             out[label] = {
                 "compiled": ok == "True",
-                "import_s": round(float(imp), 3),
-                "warmup_s": round(float(warm), 3),
-                "import_to_first_solve_s": round(float(first), 3),
+                "import_dqfabrik_s": round(float(imp), 3),
+                "first_solve_s": round(float(first), 4),
+                "first_solve_path": path,
+                "compiled_ready_after_first_call_s": round(float(ready), 3),
             }
     return out
 
@@ -194,6 +200,16 @@ def run_speed(
             check = fk.check(qs[i], targets, tol=POSITION_TOL, orientation_tol=otol)
             row = {"solver": method, "path": path, "targets": kind}
             row |= _stats(seconds[i], iters[i], check.success)
+            if path == "compiled":
+                # The same solves back to back: caches warm (the interleaved figure above pays
+                # for the other solvers evicting the kernel's code and data between calls).
+                alone = []
+                for k in range(n):
+                    t = time.perf_counter()
+                    solve(chain, targets[k], method=method, seed=k)
+                    alone.append(time.perf_counter() - t)
+                row["back_to_back_median_ms"] = round(1e3 * float(np.median(alone)), 4)
+                row["back_to_back_p90_ms"] = round(1e3 * float(np.percentile(alone, 90)), 4)
             data["rows"].append(row)
         if progress:
             print(f"speed {kind}: done", file=sys.stderr, flush=True)
@@ -226,15 +242,20 @@ def run_speed(
     if batch:
         bt = arm_targets(chain, batch, seed + 1).positions
         bcheck = {}
-        for path in (["compiled"] if compiled else []) + ["numpy"]:
+        threads = _threads()
+        paths = [("numpy", None)]
+        if compiled:
+            paths = [("compiled", threads), ("compiled", 1)] + paths
+        for path, n_threads in paths:
             walls = []
-            for _ in range(3):
+            for _ in range(5):
                 t = time.perf_counter()
                 if path == "numpy":
                     with _fast.numpy_only():
                         res = solve_batch(chain, bt)
                 else:
-                    res = solve_batch(chain, bt)
+                    with _num_threads(n_threads):
+                        res = solve_batch(chain, bt)
                 walls.append(time.perf_counter() - t)
             check = fk.check(res.q, bt, tol=POSITION_TOL)
             bcheck[path] = res
@@ -243,11 +264,13 @@ def run_speed(
                     "solver": "fabrik",
                     "path": path,
                     "targets": f"batch of {batch} (position)",
+                    "threads": n_threads or 1,
                     "n": batch,
                     "success_rate": round(float(check.success.mean()), 4),
                     "mean_iterations": round(float(res.iterations.mean()), 2),
-                    "solves_per_second": round(batch / min(walls)),
-                    "best_of_3_wall_s": round(min(walls), 4),
+                    "solves_per_second": round(batch / float(np.median(walls))),
+                    "best_solves_per_second": round(batch / min(walls)),
+                    "walls_s": [round(w, 4) for w in walls],
                 }
             )
         if compiled:
@@ -285,6 +308,30 @@ def _speedups(data: dict) -> None:
             r["speedup_vs_ikpy"] = round(peer["median_ms"] / r["median_ms"], 1)
 
 
+def _threads() -> int:
+    import numba
+
+    return numba.get_num_threads()
+
+
+@contextlib.contextmanager
+def _num_threads(n: int):
+    import numba
+
+    before = numba.get_num_threads()
+    numba.set_num_threads(n)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
+
+
+def _alone(r: dict) -> str:
+    if "back_to_back_median_ms" not in r:
+        return "-"
+    return f"{r['back_to_back_median_ms']:.3f}/{r['back_to_back_p90_ms']:.3f}"
+
+
 def _missing(module: str) -> bool:
     import importlib.util
 
@@ -316,6 +363,7 @@ def format_speed(data: dict) -> str:
                 "-" if r["mean_iterations"] is None else f"{r['mean_iterations']:.1f}",
                 "-" if r["us_per_iteration"] is None else f"{r['us_per_iteration']:.1f}",
                 r.get("speedup_vs_ikpy", "-"),
+                _alone(r),
             ]
         )
     title = (
@@ -323,25 +371,28 @@ def format_speed(data: dict) -> str:
         "(drag: warm-started, trace=True); success by yourdfpy (1 mm; pose also 1 deg)"
     )
     header = ["solver / targets", "path", "success", "median ms", "p90 ms", "mean it",
-              "us/it", "x ikpy"]  # fmt: skip
+              "us/it", "x ikpy", "back to back"]  # fmt: skip
     out = [format_table(header, rows, title)]
     batch = [
-        [r["targets"], r["path"], f"{100 * r['success_rate']:.1f}%", f"{r['mean_iterations']:.2f}",
-         f"{r['solves_per_second']:,}"]
+        [r["targets"], r["path"], r["threads"], f"{100 * r['success_rate']:.1f}%",
+         f"{r['mean_iterations']:.2f}", f"{r['solves_per_second']:,}",
+         f"{r['best_solves_per_second']:,}"]
         for r in data["rows"] if "solves_per_second" in r
     ]  # fmt: skip
     if batch:
-        out.append(
-            format_table(
-                ["solve_batch", "path", "success", "mean it", "solves/s"], batch, "Batches"
-            )
-        )
+        header = ["solve_batch", "path", "threads", "success", "mean it", "solves/s (median of 5)",
+                  "best"]  # fmt: skip
+        out.append(format_table(header, batch, "Batches"))
         if "batch_equals_solve_one_by_one" in data:
             out.append(
                 "compiled batch equals solve() one by one (iterations, attempts): "
                 f"{data['batch_equals_solve_one_by_one']}; solve() mean iterations "
                 f"{data['batch_solve_one_by_one_mean_iterations']}"
             )
+    out.append(
+        "median/p90: solvers interleaved target by target; back to back: the compiled path's "
+        "median/p90 ms over the same targets called in a row (warm caches)"
+    )
     comp = data.get("compile")
     if comp:
         parts = []
@@ -350,10 +401,11 @@ def format_speed(data: dict) -> str:
                 parts.append(f"{label}: failed {c['error']}")
             else:
                 parts.append(
-                    f"{label.replace('_', ' ')}: warm-up {c['warmup_s']:.2f} s, import to "
-                    f"first solve {c['import_to_first_solve_s']:.2f} s"
+                    f"{label.replace('_', ' ')}: first solve {1e3 * c['first_solve_s']:.0f} ms "
+                    f"({c['first_solve_path']}), compiled path ready "
+                    f"{c['compiled_ready_after_first_call_s']:.2f} s after it"
                 )
-        out.append("compile (fresh process): " + "; ".join(parts))
+        out.append("fresh process: " + "; ".join(parts))
     for note in data["skipped"]:
         out.append(f"skipped: {note}")
     m = data["machine"]
