@@ -19,7 +19,7 @@ import time
 
 import viser
 
-from dqfabrik import DQFabrikError
+from dqfabrik import DQFabrikError, warmup
 
 from .robot import RobotSpec, load_robot, shipped_specs, spec_from_arg
 from .scene import camera_pose
@@ -76,6 +76,8 @@ def main(argv: list[str] | None = None) -> None:
         load_robot(initial)
     except DQFabrikError as exc:
         parser.error(str(exc))
+    # Compile the solver's fast path in the background; solves use numpy until it is ready.
+    warmup(block=False)
     server = viser.ViserServer(host=args.host, port=args.port, verbose=False)
     create_app(server, initial)
     print(f"dqfabrik app: http://{args.host}:{server.get_port()}  (Ctrl+C to stop)", flush=True)

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import solve, solve_batch
+from .. import solve, solve_batch, warmup
 from ..chain import Chain
 from .report import Progress
 from .verify import Check
@@ -80,6 +80,7 @@ def run_each(
     seconds = np.zeros(n)
     traces = [] if trace else None
     if warm_up and n:
+        warmup()  # steady timings: the compiled path from the first solve (if it compiles)
         solve(chain, targets[0], method=method, q0=q0, **options)
     start_q = q0
     clock = time.perf_counter
@@ -103,6 +104,7 @@ def run_each(
 
 def run_batch(chain: Chain, targets: np.ndarray, *, method: str, **options) -> Run:
     """One timed :func:`dqfabrik.solve_batch` over all targets."""
+    warmup()
     t = time.perf_counter()
     res = solve_batch(chain, targets, method=method, **options)
     wall = time.perf_counter() - t
