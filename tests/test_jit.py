@@ -18,7 +18,7 @@ import pytest
 
 import dqfabrik
 from dqfabrik import _fast, _random, solver
-from tests.helpers import ROOT, joint_samples
+from tests.helpers import ROOT, ReferenceFK, joint_samples
 
 ROBOTS = dqfabrik.robots.names()
 DEFAULTS = dict(
@@ -159,6 +159,13 @@ def test_compiled_batch_equals_numpy_batch_and_single_solves(name):
         np.testing.assert_allclose(got.q, want.q, atol=1e-9, rtol=0)
         for i in range(len(targets)):
             assert_same(dqfabrik.solve(chain, targets[i], **kw), got[i], f"{name} {kw} {i}")
+        # The compiled answers' claims, checked by yourdfpy's FK.
+        pos, ori = ReferenceFK(chain, dqfabrik.robots.path(name)).errors(got.q, targets)
+        np.testing.assert_allclose(pos, got.position_error, atol=1e-9)
+        if targets.ndim == 3:
+            np.testing.assert_allclose(ori, got.orientation_error, atol=1e-6)
+        assert np.all(got.q >= chain.lower - 1e-9) and np.all(got.q <= chain.upper + 1e-9)
+        assert np.mean(got.converged) >= 0.95
 
 
 def test_batch_with_restarts_equals_single_solves():

@@ -7,8 +7,18 @@ import numpy as np
 import pytest
 
 import dqfabrik
-from dqfabrik import DQFabrikError, dq
+from dqfabrik import DQFabrikError, _fast, dq
 from tests.helpers import ReferenceFK, joint_samples
+
+
+@pytest.fixture(autouse=True)
+def numpy_path():
+    """These tests check the numpy path, the reference; tests/test_jit.py checks the compiled
+    path against it target by target (and against yourdfpy). Pinning the path keeps results
+    that are compared bit for bit from mixing paths when a background compile finishes."""
+    with _fast.numpy_only():
+        yield
+
 
 ARMS = ["planar3", "puma560", "kuka_kr_z5", "kuka_kr_y5", "ur5", "iiwa7"]
 FULL_POSE_ARMS = ["puma560", "kuka_kr_z5", "kuka_kr_y5", "ur5", "iiwa7"]
