@@ -2,7 +2,9 @@
 
 A single solve is a batch of one. Every target carries its own state (iterations, attempt,
 stall counter, refine damping); each loop step advances the targets still running with numpy
-over the batch, and targets leave the batch when they converge or run out of budget.
+over the batch, and targets leave the batch when they converge or run out of budget. This
+numpy code is the reference; once compiled, :mod:`dqfabrik._jit` does the same per target in
+plain loops (:mod:`dqfabrik._fast` dispatches; ``tests/test_jit.py`` checks the two agree).
 
 Stopping and restarting (gaps the paper leaves open):
 
@@ -482,6 +484,8 @@ def context(chain: Chain, **options) -> Context:
     key = tuple(sorted(options.items()))
     ctx = per_chain.get(key)
     if ctx is None:
+        if len(per_chain) >= 64:  # a GUI sweeping a tolerance must not grow this forever
+            per_chain.clear()
         ctx = per_chain[key] = Context.make(chain, **options)
     return ctx
 
@@ -560,10 +564,12 @@ def solve_batch(
     refine: bool = True,
     fold_orientation: bool = True,
 ) -> BatchResult:
-    """:func:`solve` for ``N`` targets at once, vectorised over targets.
+    """:func:`solve` for ``N`` targets at once: each target's answer is its own ``solve``'s.
 
     ``targets`` is ``(N, 4, 4)``, ``(N, 8)`` or ``(N, 3)``; ``q0`` is ``(dof,)`` or
-    ``(N, dof)``. Returns a :class:`~dqfabrik.result.BatchResult` (no trace).
+    ``(N, dof)``. Returns a :class:`~dqfabrik.result.BatchResult` (no trace). Runs the compiled
+    kernels over the cores once they are ready (:func:`dqfabrik.warmup`), else numpy
+    vectorised over targets.
     """
     res, _ = _solve(
         chain, targets, batch=True, q0=q0, trace=False, seed=seed, method=method,
