@@ -32,8 +32,8 @@ __all__ = ["Published", "Session"]
 
 log = logging.getLogger(__name__)
 
-PLAY_PERIOD = 0.35
-"""Seconds per step while playing."""
+PLAY_PERIOD = 1.0
+"""Seconds per step at one step per second (the speed slider divides it)."""
 CIRCLE_PAUSE = 0.15
 """Seconds between two circle points, so the demo can be watched."""
 COMPARE_GAP = 1.3
@@ -197,13 +197,24 @@ class Session:
             "beyond": self.ui_setup.beyond,
         }
         self._fields = fields
-        self._widgets = {**fields, "method": self.ui_setup.method, "start": sv.start}
+        self._widgets = {
+            **fields,
+            "method": self.ui_setup.method,
+            "start": sv.start,
+            "granularity": st.granularity,
+            "ccd_order": sv.ccd_order,
+        }
         for name, handle in fields.items():
             handle.on_update(self._on_field(name))
-        methods = {METHOD_LABELS[m]: m for m in METHODS}
-        starts = {label: key for key, label in panel.START_LABELS.items()}
-        self.ui_setup.method.on_update(lambda e: self._change("method", methods[e.target.value]))
-        sv.start.on_update(lambda e: self._change("start", starts[e.target.value]))
+        choices = {
+            "method": (self.ui_setup.method, {METHOD_LABELS[m]: m for m in METHODS}),
+            "start": (sv.start, _inverse(panel.START_LABELS)),
+            "granularity": (st.granularity, _inverse(panel.GRANULARITY_LABELS)),
+            "ccd_order": (sv.ccd_order, _inverse(panel.CCD_ORDER_LABELS)),
+        }
+        self._choices = {name: labels for name, (_, labels) in choices.items()}
+        for name, (handle, labels) in choices.items():
+            handle.on_update(self._on_choice(name, labels))
         tg.position.on_update(self._on_pose_fields)
         tg.rpy.on_update(self._on_pose_fields)
         tg.snap.on_click(self._on_snap)
@@ -218,6 +229,14 @@ class Session:
         self.ui_setup.robot.on_update(self._on_robot)
         self.ui_circle.run.on_click(self._on_circle)
         self.ui_circle.clear.on_click(self._on_clear_trails)
+
+    def _on_choice(self, name: str, labels: dict[str, str]):
+        def callback(event: viser.GuiEvent) -> None:
+            value = labels.get(event.target.value)
+            if value is not None:
+                self._change(name, value)
+
+        return callback
 
     def _on_field(self, name: str):
         def callback(event: viser.GuiEvent) -> None:
@@ -360,7 +379,7 @@ class Session:
 
     def _play(self) -> None:
         while self._playing and not self._closed:
-            time.sleep(PLAY_PERIOD)
+            time.sleep(PLAY_PERIOD / max(float(self.ui_steps.speed.value), 0.1))
             if not self._playing or not self._move_step(1):
                 break
         if self._playing:
@@ -493,20 +512,23 @@ class Session:
 
     def _circle_step(self, run: int) -> None:
         """Worker job: the circle demo, point by point, both methods, with trails."""
-        with self.lock:
+        with self.lock, self.target.atomic():
             lesson, scene = self.lesson, self._scene
             if lesson is None or scene is None or self._circle != run:
                 return
             chain = lesson.chain
             step = panel.SPACINGS[self.ui_circle.spacing.value]
             targets = circle_targets(chain, lesson.target[:3, :3], step)
+            tip = chain.fk(lesson.arm_q)[:3, 3]
+            # Start at the circle's point nearest the tip, so the first leg is short.
+            first = int(np.argmin(np.linalg.norm(targets[:-1, :3, 3] - tip, axis=1)))
+            targets = np.concatenate([np.roll(targets[:-1], -first, axis=0), targets[[first]]])
             scene.trails.clear()
             scene.trails.set_targets(targets[:, :3, 3])
             q = {m: lesson.arm_q.copy() for m in METHODS}
             settings = lesson.settings
-            tips = chain.fk(lesson.arm_q)[:3, 3]
             for m in METHODS:
-                scene.trails.extend(m, tips[None])
+                scene.trails.extend(m, tip[None])
         totals = {m: 0 for m in METHODS}
         for i, pose in enumerate(targets):
             if self._circle != run or self._closed:
@@ -517,7 +539,9 @@ class Session:
                 q[m] = res.q
                 totals[m] += res.iterations
                 answers[m] = res
-            with self.lock:
+            # Points and colours of a trail change together, in one batch: a frame drawn
+            # between them would show segments without their colours.
+            with self.lock, self.target.atomic():
                 if self.lesson is not lesson or self._scene is not scene:
                     return
                 for m, res in answers.items():
@@ -638,8 +662,9 @@ class Session:
         settings = self.lesson.settings
         for name in self._fields:
             self._show_setting(name, display_value(settings, name))
-        self._show_setting("method", METHOD_LABELS[settings.method])
-        self._show_setting("start", panel.START_LABELS[settings.start])
+        for name, labels in self._choices.items():
+            label = next(k for k, v in labels.items() if v == getattr(settings, name))
+            self._show_setting(name, label)
 
     def _show_setting(self, name: str, value: object) -> None:
         """Write ``value`` into setting ``name``'s widget; its callback (which fires at once,
@@ -700,6 +725,11 @@ def _translation(dq8: np.ndarray) -> np.ndarray:
     from dqfabrik import dq
 
     return dq.translation(dq8)
+
+
+def _inverse(labels: dict[str, str]) -> dict[str, str]:
+    """Panel label -> setting value."""
+    return {label: key for key, label in labels.items()}
 
 
 def _plane_axes(normal: np.ndarray) -> tuple[bool, bool, bool]:

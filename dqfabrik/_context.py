@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -11,9 +11,36 @@ from . import dq
 from ._kernels import Limits, frame_points, z_quats
 from .chain import Chain
 
-Recorder = Callable[..., None]
-"""``record(stage, frames (1, dof + 1, 8), z (1, dof) or None, base (1, 8) = None)``: appends
-a trace row; ``base`` is the base frame's pose when a stage has moved it."""
+
+class Recorder(Protocol):
+    """Where a single solve's stages write their trace rows.
+
+    ``record(stage, frames (1, dof + 1, 8), z (1, dof) or None, base (1, 8) = None)`` appends a
+    stage row (``base``: the base frame's pose when a stage has moved it). With ``joints``
+    true (``trace="joint"``) stage rows are dropped and the stages call :meth:`joint` after
+    every single joint's turn instead.
+    """
+
+    joints: bool
+
+    def __call__(
+        self, stage: str, frames: np.ndarray, z: np.ndarray | None, base: np.ndarray | None = None
+    ) -> None: ...
+
+    def joint(
+        self,
+        stage: str,
+        frames: np.ndarray,
+        z: np.ndarray | None,
+        base: np.ndarray | None = None,
+        *,
+        joint: int,
+        turn: np.ndarray | None = None,
+        aim: np.ndarray | None = None,
+    ) -> None:
+        """A joint-level row: ``joint`` turned by the half-angle pair ``turn (1,)`` (new times
+        conj(old) of its pair) aiming ``aim (1, 2, 3)`` (:func:`~dqfabrik._trace.aim_pair`);
+        ``joint=-1`` for a step that is no single joint's turn."""
 
 
 def axis_groups(
@@ -68,6 +95,8 @@ class Context:
     orientation_tol: float
     wrist: tuple[int, ...]  # the joints Algorithm 2 turns
     passes: tuple[tuple[int, ...], ...]  # joints of each forward/backward pass, in order
+    ccd_order: str = "tip-first"  # CCD sweep order (numpy only; see dqfabrik.ccd)
+    ccd_aim: str = "least-squares"  # CCD aim (numpy only; see dqfabrik.ccd)
 
     @classmethod
     def make(
@@ -80,6 +109,8 @@ class Context:
         refine: bool,
         tol: float,
         orientation_tol: float,
+        ccd_order: str = "tip-first",
+        ccd_aim: str = "least-squares",
     ) -> Context:
         # Frame points sit a quarter of the reach from their origin (at least 5 cm): one radian
         # of orientation error then weighs like a quarter of the reach of position error.
@@ -104,6 +135,8 @@ class Context:
             orientation_tol=orientation_tol,
             wrist=wrist,
             passes=passes,
+            ccd_order=ccd_order,
+            ccd_aim=ccd_aim,
         )
 
     @property

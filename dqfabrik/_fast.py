@@ -295,6 +295,8 @@ def try_solve(
     m = _METHOD.get(method) if isinstance(method, str) else None
     if m is None:
         return None
+    if type(trace) is str and trace == "stage":
+        trace = True  # the same as True; "joint" (a row per joint turn) is numpy only
     flags = (orientation, limits, refine, fold_orientation, trace)
     if not all(f is True or f is False for f in flags):
         return None  # np.bool_, other modes (e.g. trace="joint") and errors: numpy

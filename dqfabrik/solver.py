@@ -33,7 +33,6 @@ from __future__ import annotations
 import numbers
 import weakref
 from dataclasses import dataclass, field, replace
-from functools import partial
 
 import numpy as np
 
@@ -41,7 +40,7 @@ from . import _fast, dq
 from ._context import Context
 from ._kernels import half_sine_to_angle, pose_errors, z_from_angles
 from ._random import target_keys, uniforms
-from .ccd import ccd_iteration
+from .ccd import CCD_AIMS, CCD_ORDERS, ccd_iteration
 from .chain import Chain
 from .errors import DQFabrikError
 from .fabrik import fabrik_iteration
@@ -59,6 +58,8 @@ REFINE_NEAR = 20.0  # refine takes over within this many tolerances of the targe
 REFINE_DAMPING = 0.05  # initial Levenberg-Marquardt damping (m)
 MAX_ATTEMPTS = 25
 _IDENTITY = dq.identity()
+_NO_AIM = np.full((2, 3), np.nan)
+TRACE_MODES = (False, True, "stage", "joint")
 
 
 # ------------------------------------------------------------------------------- input
@@ -164,12 +165,16 @@ def _parse_q0(chain: Chain, q0: np.ndarray | None, n: int, limits: bool) -> np.n
 class _TraceRows:
     """Trace rows of a single solve, collected as lists and stacked at the end."""
 
+    joints: bool = False  # trace="joint": one row per joint turn instead of per stage
     frames: list = field(default_factory=list)
     iteration: list = field(default_factory=list)
     stage: list = field(default_factory=list)
     attempt: list = field(default_factory=list)
     z: list = field(default_factory=list)
     base: list = field(default_factory=list)
+    joint: list = field(default_factory=list)
+    turn: list = field(default_factory=list)  # half-angle pairs of the joint's turn, or NaN
+    aim: list = field(default_factory=list)
     answer: int = 0  # the row that holds the answer (the best configuration over all attempts)
 
     def add(
@@ -181,19 +186,64 @@ class _TraceRows:
         *,
         it: int,
         att: int,
+        joint: int = -1,
+        turn: np.ndarray | None = None,
+        aim: np.ndarray | None = None,
     ) -> None:
         """Append a row: frames ``(1, dof + 1, 8)``, pairs ``(1, dof)`` or None, the base pose
-        ``(1, 8)`` if it has moved (errors come for all kept rows at once, at the end)."""
+        ``(1, 8)`` if it has moved, and for a joint's turn its index, pair ``(1,)`` and aimed
+        points ``(1, 2, 3)`` (errors come for all kept rows at once, at the end)."""
         self.frames.append(fr[0].copy())
         self.base.append(_IDENTITY if base is None else base[0].copy())
         self.iteration.append(it)
         self.stage.append(stage)
         self.attempt.append(att)
         self.z.append(None if zz is None else zz[0].copy())
+        self.joint.append(int(joint))
+        self.turn.append(np.nan if turn is None else complex(turn[0]))
+        self.aim.append(_NO_AIM if aim is None else aim[0].copy())
+
+    def recorder(self, it: int, att: int) -> _RowRecorder:
+        """The :class:`~dqfabrik._context.Recorder` the stages of one iteration write to."""
+        return _RowRecorder(self, it, att)
 
     def mark_answer(self) -> None:
         """The answer is the current (last) row."""
         self.answer = len(self.stage) - 1
+
+
+@dataclass(frozen=True)
+class _RowRecorder:
+    """Stage rows (``trace=True``) or joint rows (``trace="joint"``) of one iteration."""
+
+    rows: _TraceRows
+    it: int
+    att: int
+
+    @property
+    def joints(self) -> bool:
+        return self.rows.joints
+
+    def __call__(
+        self, stage: str, fr: np.ndarray, zz: np.ndarray | None, base: np.ndarray | None = None
+    ) -> None:
+        if not self.rows.joints:
+            self.rows.add(stage, fr, zz, base, it=self.it, att=self.att)
+
+    def joint(
+        self,
+        stage: str,
+        fr: np.ndarray,
+        zz: np.ndarray | None,
+        base: np.ndarray | None = None,
+        *,
+        joint: int,
+        turn: np.ndarray | None = None,
+        aim: np.ndarray | None = None,
+    ) -> None:
+        self.rows.add(
+            stage, fr, zz, base, it=self.it, att=self.att, joint=joint, turn=turn, aim=aim
+        )
 
 
 @dataclass
@@ -221,7 +271,7 @@ def _run(
     q0: np.ndarray,
     max_iter: int,
     keys: np.ndarray,
-    trace: bool,
+    trace: bool | str,
     has_orientation: bool,
 ) -> tuple[BatchResult, Trace | None]:
     """Solve every target; ``keys (N,)`` seed each target's restarts (see :mod:`._random`);
@@ -262,7 +312,7 @@ def _run(
     shoulder = dq.translation(chain.offsets[0])
     far = np.linalg.norm(dq.translation(targets) - shoulder, axis=-1) > chain.reach + ctx.tol
     max_attempts = np.where(far, 1, MAX_ATTEMPTS)
-    rows = _TraceRows() if trace else None
+    rows = _TraceRows(joints=trace == "joint") if trace else None
     if trace:
         rows.add("start", frames, z, it=0, att=0)
 
@@ -276,7 +326,7 @@ def _run(
         polish = active[st.refining[active]]
         if main.size:
             zm = st.z[main]
-            rec = partial(rows.add, it=it_now, att=att_now) if trace else None
+            rec = rows.recorder(it_now, att_now) if trace else None
             new_frames[~st.refining[active]] = iterate(ctx, zm, targets[main], rec)
             st.z[main] = zm
         if polish.size:
@@ -383,7 +433,17 @@ def _finish_trace(
         orientation_error=half_sine_to_angle(half_sin) * has_orientation,
         q=qs,
         answer=rows.answer,
+        joint=np.array([rows.joint[i] for i in keep], dtype=np.int64),
+        turn=_turn_angles(np.array([rows.turn[i] for i in keep], dtype=complex)),
+        aim=np.array([rows.aim[i] for i in keep]).reshape(len(keep), 2, 3),
     )
+
+
+def _turn_angles(pairs: np.ndarray) -> np.ndarray:
+    """Joint turns (rad, in [-pi, pi]) from their half-angle pairs; NaN stays NaN."""
+    pairs = np.where(pairs.real < 0, -pairs, pairs)
+    with np.errstate(invalid="ignore"):
+        return 2.0 * np.arctan2(pairs.imag, pairs.real)
 
 
 def _solve(
@@ -392,7 +452,7 @@ def _solve(
     *,
     batch: bool,
     q0: np.ndarray | None,
-    trace: bool,
+    trace: bool | str,
     seed: int,
     method: str,
     orientation: bool,
@@ -402,6 +462,8 @@ def _solve(
     max_iter: int | None,
     refine: bool,
     fold_orientation: bool,
+    ccd_order: str = "tip-first",
+    ccd_aim: str = "least-squares",
     jit: bool = True,
 ) -> tuple[BatchResult, Trace | None]:
     """Check every argument, then run: the one path behind solve and solve_batch.
@@ -416,6 +478,16 @@ def _solve(
     orientation_tol = _positive("orientation_tol", orientation_tol, top=np.pi)
     budget = DEFAULT_MAX_ITER[method] if max_iter is None else _integer("max_iter", max_iter)
     seed = _integer("seed", seed, top=2**64 - 1)
+    if not isinstance(ccd_order, str) or ccd_order not in CCD_ORDERS:
+        raise DQFabrikError(f"ccd_order must be one of {CCD_ORDERS}, got {ccd_order!r}")
+    if not isinstance(ccd_aim, str) or ccd_aim not in CCD_AIMS:
+        raise DQFabrikError(f"ccd_aim must be one of {CCD_AIMS}, got {ccd_aim!r}")
+    if isinstance(trace, str):
+        if trace not in TRACE_MODES:
+            raise DQFabrikError(f"trace must be True, False, 'stage' or 'joint', got {trace!r}")
+        trace_mode = "joint" if trace == "joint" else True
+    else:
+        trace_mode = _flag("trace", trace)
     flags = {
         name: _flag(name, value)
         for name, value in (
@@ -423,7 +495,6 @@ def _solve(
             ("limits", limits),
             ("refine", refine),
             ("fold_orientation", fold_orientation),
-            ("trace", trace),
         )
     }
     tgt, has_ori, raw = _parse_targets(targets, batch=batch)
@@ -435,9 +506,12 @@ def _solve(
         refine=flags["refine"],
         tol=tol,
         orientation_tol=orientation_tol,
+        ccd_order=ccd_order,
+        ccd_aim=ccd_aim,
     )
     q_start = _parse_q0(chain, q0, len(tgt), flags["limits"])
-    if batch and jit:
+    # The kernels implement the default CCD (tip-first, least-squares aim) only.
+    if batch and jit and ccd_order == CCD_ORDERS[0] and ccd_aim == CCD_AIMS[0]:
         key = (method, ctx.orientation, ctx.limits_on, ctx.fold_orientation, ctx.refine, tol,
                orientation_tol, budget)  # fmt: skip
         res = _fast.try_solve_batch(chain, key, raw, q_start, seed)
@@ -445,7 +519,7 @@ def _solve(
             return res, None
     _fast.last_path = "numpy"
     keys = target_keys(seed, raw)
-    return _run(ctx, method, tgt, q_start, budget, keys, flags["trace"], has_ori)
+    return _run(ctx, method, tgt, q_start, budget, keys, trace_mode, has_ori)
 
 
 def _positive(name: str, value: object, top: float = np.inf) -> float:
@@ -501,10 +575,12 @@ def solve(
     tol: float = 1e-3,
     orientation_tol: float = 1e-3,
     max_iter: int | None = None,
-    trace: bool = False,
+    trace: bool | str = False,
     seed: int = 0,
     refine: bool = True,
     fold_orientation: bool = True,
+    ccd_order: str = "tip-first",
+    ccd_aim: str = "least-squares",
 ) -> IKResult:
     """Joint angles that put ``chain``'s tip on ``target``.
 
@@ -519,7 +595,10 @@ def solve(
         tol: position tolerance (m), > 0. orientation_tol: orientation tolerance (rad), in
             ``(0, pi]``.
         max_iter: iteration budget over all attempts (an integer >= 0); ``None``: 300.
-        trace: also return every step (see :class:`~dqfabrik.result.Trace`).
+        trace: also return every step (see :class:`~dqfabrik.result.Trace`): ``True`` (or
+            ``"stage"``) one row per stage, ``"joint"`` one row per single joint's turn inside
+            the stages (a CCD sweep's joints, FABRIK's forward, backward and orientation
+            joints); both end in the same answer.
         seed: seeds the restarts (an integer >= 0); a target's restarts depend on ``seed``
             and the target only.
         refine: beyond the paper: polish with damped least squares when the method slows down
@@ -527,24 +606,31 @@ def solve(
         fold_orientation: beyond the paper (FABRIK): carry the target frame through both
             stages (``"forward-pose"``, ``"backward-pose"``), every joint taking part, before
             Algorithm 2; ``False``: the paper's position passes and Algorithm 2.
+        ccd_order: CCD only: ``"tip-first"`` sweeps from the last joint to the first,
+            ``"base-first"`` from the first to the last (see :mod:`dqfabrik.ccd`).
+        ccd_aim: CCD only: ``"least-squares"`` aims the tip's position (and frame points
+            with orientation) at once; ``"classic"`` aims the joint-to-tip line only (the
+            wrist aims the tip frame's axes). The same without orientation control.
 
     Returns:
         An :class:`~dqfabrik.result.IKResult`.
     """
     # The compiled path answers when it is ready and takes every argument as given; otherwise
     # (including any option or mode it does not know) the numpy path below answers.
-    fast = _fast.try_solve(
-        chain, target, method, q0, orientation, limits, tol, orientation_tol, max_iter, trace,
-        seed, refine, fold_orientation,
-    )  # fmt: skip
-    if fast is not None:
-        return fast
+    if ccd_order == "tip-first" and ccd_aim == "least-squares":
+        fast = _fast.try_solve(
+            chain, target, method, q0, orientation, limits, tol, orientation_tol, max_iter,
+            trace, seed, refine, fold_orientation,
+        )  # fmt: skip
+        if fast is not None:
+            return fast
     if q0 is not None and np.ndim(q0) != 1:
         raise DQFabrikError(f"q0 must have shape ({chain.dof},), got shape {np.shape(q0)}")
     res, tr = _solve(
         chain, target, batch=False, q0=q0, trace=trace, seed=seed, method=method,
         orientation=orientation, limits=limits, tol=tol, orientation_tol=orientation_tol,
         max_iter=max_iter, refine=refine, fold_orientation=fold_orientation,
+        ccd_order=ccd_order, ccd_aim=ccd_aim,
     )  # fmt: skip
     return replace(res[0], trace=tr)
 
@@ -563,6 +649,8 @@ def solve_batch(
     seed: int = 0,
     refine: bool = True,
     fold_orientation: bool = True,
+    ccd_order: str = "tip-first",
+    ccd_aim: str = "least-squares",
 ) -> BatchResult:
     """:func:`solve` for ``N`` targets at once: each target's answer is its own ``solve``'s.
 
@@ -575,5 +663,6 @@ def solve_batch(
         chain, targets, batch=True, q0=q0, trace=False, seed=seed, method=method,
         orientation=orientation, limits=limits, tol=tol, orientation_tol=orientation_tol,
         max_iter=max_iter, refine=refine, fold_orientation=fold_orientation,
+        ccd_order=ccd_order, ccd_aim=ccd_aim,
     )  # fmt: skip
     return res

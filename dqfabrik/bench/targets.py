@@ -179,8 +179,10 @@ def scara_database(
         from .. import robots
 
         chain = robots.load("scara")
-    if n < 1 or rings < 1:
-        raise DQFabrikError(f"need n >= 1 and rings >= 1, got n={n}, rings={rings}")
+    if rings < 1 or n < rings:
+        raise DQFabrikError(
+            f"need rings >= 1 and n >= rings (one target per ring), got n={n}, rings={rings}"
+        )
     geo = scara_geometry(chain)
     rng = np.random.default_rng(seed)
     start_q = chain.default_q()
@@ -190,8 +192,13 @@ def scara_database(
     edges = np.linspace(geo.r_min, geo.r_max, rings + 1)
     per_ring = np.full(rings, n // rings)
     per_ring[: n % rings] += 1
+    if n < rings:  # fewer targets than rings: one each in rings spread from the inner to the outer
+        per_ring[:] = 0
+        per_ring[np.linspace(0, rings - 1, n).round().astype(int)] = 1
     xy_all, ring_all = [], []
     for k in range(rings):
+        if per_ring[k] == 0:
+            continue
         kept: list[np.ndarray] = []
         count = 0
         while count < per_ring[k]:
