@@ -32,9 +32,31 @@ def _mix(x: np.ndarray) -> np.ndarray:
     return x ^ (x >> _S31)
 
 
+_MASK = (1 << 64) - 1
+_SMALL = 4  # up to this many targets, Python integers are faster than numpy's per-call cost
+
+
+def _mix_int(x: int) -> int:
+    """:func:`_mix` on one Python integer (the same bits)."""
+    x ^= x >> 30
+    x = (x * 0xBF58476D1CE4E5B9) & _MASK
+    x ^= x >> 27
+    x = (x * 0x94D049BB133111EB) & _MASK
+    return x ^ (x >> 31)
+
+
 def target_keys(seed: int, raw: np.ndarray) -> np.ndarray:
     """``(N,)`` uint64 keys of float64 targets ``raw (N, m)`` (``m`` = 3, 8 or 16) for ``seed``."""
     bits = np.ascontiguousarray(raw, dtype=np.float64).view(np.uint64)
+    if len(bits) <= _SMALL:
+        golden = int(GOLDEN)
+        keys = []
+        for row in bits.tolist():
+            h = _mix_int((int(seed) + golden) & _MASK)
+            for b in row:
+                h = _mix_int(((h ^ b) + golden) & _MASK)
+            keys.append(h)
+        return np.array(keys, dtype=np.uint64)
     with np.errstate(over="ignore"):
         h = _mix(np.full(len(bits), np.uint64(seed), dtype=np.uint64) + GOLDEN)
         for col in range(bits.shape[1]):

@@ -199,6 +199,12 @@ def test_random_streams_are_the_same_bits_on_both_paths():
                 for j in range(4):
                     assert _jit.uniform(keys[i], 3 * i + j) == u[i, j]
     assert np.all((u >= 0) & (u < 1))
+    # Small batches hash with Python integers, large ones with numpy: the same bits.
+    raw = rng.normal(size=(9, 16))
+    for seed in (0, 2**64 - 1):
+        big = _random.target_keys(seed, raw)
+        small = np.concatenate([_random.target_keys(seed, raw[i : i + 1]) for i in range(9)])
+        np.testing.assert_array_equal(big, small)
 
 
 def test_options_the_kernel_does_not_take_fall_back_to_numpy():
