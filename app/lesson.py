@@ -10,8 +10,8 @@ widgets and scene nodes to it, and runs jobs on its worker thread.
 What the events mean (the rules a class relies on):
 
 * While dragging, the arm follows: each update is a warm-started, untraced solve of the
-  primary method from the previous update's answer; the newest target wins. The gesture's
-  start only remembers the arm's pose.
+  primary method from the previous update's answer (with refine on, so that the arm keeps up
+  with the hand); the newest target wins. The gesture's start only remembers the arm's pose.
 * On release, the trace on screen is the solve of the released target from the pose the arm
   had when the gesture began (or from the initial pose, when the start setting says so): a
   real convergence, never a re-solve of a target just solved.
@@ -144,16 +144,16 @@ class Solved:
 def run_job(chain: dqfabrik.Chain, job: Job) -> dict[str, Solved]:
     """Solve ``job`` on ``chain`` (pure: no lesson state is touched)."""
     methods = job.settings.methods() if job.kind == "lesson" else (job.settings.methods()[0],)
+    kwargs = job.settings.solve_kwargs()
+    if job.kind == "follow":
+        # Following a drag is the arm keeping up with the hand, not the lesson: it uses the
+        # quickest settings (refine and folded passes on); the release shows the chosen method.
+        kwargs.update(refine=True, fold_orientation=True)
     out = {}
     for method in methods:
         t0 = time.perf_counter()
         res = dqfabrik.solve(
-            chain,
-            job.target,
-            method=method,
-            q0=job.q0,
-            trace=_trace_mode(job),
-            **job.settings.solve_kwargs(),
+            chain, job.target, method=method, q0=job.q0, trace=_trace_mode(job), **kwargs
         )
         out[method] = Solved(method, res, job.q0, (time.perf_counter() - t0) * 1e3)
     return out
@@ -214,6 +214,7 @@ class Lesson:
         self.follow_q: np.ndarray | None = None
         self.dragging = False
         self._grab_target = np.eye(4)
+        self._pending_step: int | None = None
         self._origin_before = self.origin_q
         self._arm_before = self.arm_q
         self.solved: dict[str, Solved] = {}
@@ -239,6 +240,26 @@ class Lesson:
             return self.rerun()
         self.origin_q = self.arm_q.copy()
         self.target = np.array(pose, dtype=float)
+        return self._lesson_job()
+
+    def restore(self, saved: dict) -> Job:
+        """Open a checked saved lesson (:func:`app.lessons.check`) on this robot: its settings,
+        target and start pose; the step is shown once its solve is in."""
+        settings = replace(Settings(), **saved["settings"])
+        self._orientation_wanted = settings.orientation
+        if self.planar is not None:
+            settings = replace(settings, orientation=False)
+        self.settings = settings
+        self.target = np.array(saved["target"], dtype=float)
+        q = saved.get("start_q")
+        if q is not None and np.shape(q) == (self.chain.dof,):
+            self.origin_q = np.array(q, dtype=float)
+            if self.settings.start == "initial":
+                self.settings = replace(self.settings, start="arm")
+        else:
+            self.origin_q = self.arm_q.copy()
+        self.dragging = False
+        self._pending_step = int(saved.get("step", 0)) or None
         return self._lesson_job()
 
     def check_pose(self, wxyz: object, position: object) -> np.ndarray:
@@ -384,6 +405,9 @@ class Lesson:
         self.arm_q = solved[job.settings.methods()[0]].result.q.copy()
         self.follow_q = None
         self.step = self.last_step()
+        if self._pending_step is not None:
+            self.set_step(self._pending_step)
+            self._pending_step = None
         return True
 
     # -------------------------------------------------------------------------- steps
