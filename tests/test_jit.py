@@ -217,6 +217,15 @@ def test_options_the_kernel_does_not_take_fall_back_to_numpy():
     assert _fast.last_path == "numpy"
     dqfabrik.solve(chain, [0.3, 0.2, 0.4])
     assert _fast.last_path == "compiled"
+    a = dqfabrik.solve(chain, t, trace="stage")
+    assert _fast.last_path == "compiled"
+    assert list(a.trace.stage) == list(dqfabrik.solve(chain, t, trace=True).trace.stage)
+    for kw in ({"trace": "joint"}, {"method": "ccd", "ccd_order": "base-first"},
+               {"method": "ccd", "ccd_aim": "classic"}):  # fmt: skip
+        dqfabrik.solve(chain, t, **kw)
+        assert _fast.last_path == "numpy", kw
+        dqfabrik.solve_batch(chain, t[None], **{k: v for k, v in kw.items() if k != "trace"})
+        assert _fast.last_path == ("compiled" if "trace" in kw else "numpy"), kw
     with pytest.raises(dqfabrik.DQFabrikError, match="NaN"):
         dqfabrik.solve(chain, np.array([0.3, np.nan, 0.4]))
     with pytest.raises(dqfabrik.DQFabrikError, match="outside the joint limits"):
