@@ -136,6 +136,9 @@ def _kwargs(name: str, args: argparse.Namespace) -> dict:
     if name == "rates":
         n = args.targets if args.subcommand == "rates" and args.targets is not None else 300
         return {"n": n, "progress": progress}
+    if name == "speed":
+        n = args.targets if args.subcommand == "speed" and args.targets is not None else 300
+        return {"n": n, "progress": progress}
     if name in ("ccd-variants", "motion", "experiment"):
         # --targets for the subcommand run alone (None: its own default); --arm-targets too
         n = args.targets if args.subcommand == name else None
