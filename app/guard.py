@@ -6,7 +6,9 @@ gives that module a ``websockets`` of its own whose ``serve`` is wrapped, so eve
 started afterwards
 
 * refuses incoming messages over :data:`MAX_MESSAGE_BYTES` (websockets reads the frame header,
-  closes the connection with code 1009 and never buffers the payload);
+  closes the connection with code 1009 and never buffers the payload), and closes a connection
+  that uploads more than :data:`MAX_UPLOAD_BYTES` through upload buttons (viser keeps every
+  part of an upload in memory until it is complete);
 * accepts a websocket only when its ``Host`` header names this machine (an IP address,
   ``localhost``, the machine's own host name, or a name given to :func:`install`) and its
   ``Origin``, when there is one, is that same host and port: a page served from anywhere else
@@ -29,17 +31,21 @@ from http import HTTPStatus
 from types import SimpleNamespace
 from urllib.parse import urlsplit
 
+import msgspec
 import websockets
 import websockets.asyncio.server
 
-__all__ = ["MAX_MESSAGE_BYTES", "install", "installed", "refusal"]
+__all__ = ["MAX_MESSAGE_BYTES", "MAX_UPLOAD_BYTES", "install", "installed", "refusal"]
 
 MAX_MESSAGE_BYTES = 256 * 1024
 """Largest message accepted from a browser (the page's were at most 231 bytes, measured)."""
 
+MAX_UPLOAD_BYTES = 1024 * 1024
+"""Most one connection may upload through upload buttons (a saved lesson is a few kB)."""
+
 _log = logging.getLogger(__name__)
 _REAL_SERVE = websockets.asyncio.server.serve
-_settings = {"max_size": MAX_MESSAGE_BYTES, "hosts": frozenset()}
+_settings = {"max_size": MAX_MESSAGE_BYTES, "max_upload": MAX_UPLOAD_BYTES, "hosts": frozenset()}
 
 
 def _own_names() -> frozenset[str]:
@@ -122,15 +128,60 @@ def _guard_request(viser_process_request):
     return process_request
 
 
+class _UploadBudget:
+    """Bytes a connection has sent through viser's upload buttons: viser buffers every part of
+    an upload in memory until it is complete, so without a budget many small messages add up."""
+
+    def __init__(self, limit: int) -> None:
+        self.limit = limit
+        self.used = 0
+
+    def refusal(self, raw: object) -> str | None:
+        """Why this incoming message ends the connection (None: it does not)."""
+        if not isinstance(raw, bytes) or b"FileTransfer" not in raw:
+            return None  # the cheap test: every upload message names its type
+        try:
+            message = msgspec.msgpack.decode(raw)
+        except msgspec.DecodeError:
+            return None  # viser's consumer refuses it
+        if not isinstance(message, dict):
+            return None
+        kind = message.get("type")
+        if kind == "FileTransferStartUpload":
+            size = message.get("size_bytes")
+            if not isinstance(size, int) or not 0 <= size <= self.limit - self.used:
+                return f"an upload of {size} bytes is over the {self.limit >> 10} kB allowed"
+        elif kind == "FileTransferPart":
+            content = message.get("content")
+            self.used += len(content) if isinstance(content, (bytes, bytearray, str)) else 0
+            if self.used > self.limit:
+                return f"uploads over the {self.limit >> 10} kB allowed"
+        return None
+
+
 def _guard_handler(handler):
-    """viser's connection handler; a message it cannot decode ends that connection quietly."""
+    """viser's connection handler with the upload budget; a message viser cannot decode ends
+    that connection quietly."""
 
     @functools.wraps(handler)
     async def guarded(connection):
+        peer = connection.remote_address[0] if connection.remote_address else "?"
+        budget = _UploadBudget(_settings["max_upload"])
+        real_recv = connection.recv
+
+        async def recv(*args, **kwargs):
+            raw = await real_recv(*args, **kwargs)
+            reason = budget.refusal(raw)
+            if reason is not None:
+                _log.warning(f"closed the websocket from {peer}: {reason}")
+                await connection.close(1009, reason[:100])
+                return await real_recv(*args, **kwargs)  # raises ConnectionClosed
+            return raw
+
+        connection.recv = recv  # viser's consumer reads through it
         try:
             await handler(connection)
         except Exception as exc:  # viser's consumer raised on a message it could not decode
-            peer = connection.remote_address[0] if connection.remote_address else "?"
             detail = f": {str(exc)[:120]}" if str(exc) else ""
             _log.warning(
                 f"closed the websocket from {peer}: bad message ({type(exc).__name__}{detail})"

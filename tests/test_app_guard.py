@@ -183,6 +183,60 @@ def test_oversized_message_is_refused_and_memory_stays_low(server):
     assert server.alive() and opens_a_session(server.url)
 
 
+def _upload_start(size: int) -> bytes:
+    return msgspec.msgpack.encode(
+        {
+            "type": "FileTransferStartUpload",
+            "source_component_uuid": "any",
+            "transfer_uuid": "t1",
+            "filename": "lesson.json",
+            "mime_type": "application/json",
+            "part_count": 1 + size // (200 * 1024),
+            "size_bytes": size,
+        }
+    )
+
+
+def _upload_part(index: int, nbytes: int) -> bytes:
+    return msgspec.msgpack.encode(
+        {
+            "type": "FileTransferPart",
+            "source_component_uuid": "any",
+            "transfer_uuid": "t1",
+            "part_index": index,
+            "content": bytes(nbytes),
+        }
+    )
+
+
+def _close_code(url: str, messages: list[bytes]) -> int | None:
+    with connect(url, subprotocols=SUBPROTOCOLS, open_timeout=30) as ws:
+        try:
+            for message in messages:
+                ws.send(message)
+            while True:
+                ws.recv(timeout=10)
+        except ConnectionClosed as exc:
+            return exc.rcvd.code if exc.rcvd is not None else None
+        except TimeoutError:
+            return None
+
+
+def test_uploads_over_the_budget_end_the_connection(server):
+    """viser keeps upload parts in memory: announcing a 50 MB upload, or sending more than
+    1 MiB of parts in messages that are each small enough, closes the connection (1009)."""
+    assert _close_code(server.url, [_upload_start(50 * MiB)]) == 1009
+    parts = [_upload_part(i, 200 * 1024) for i in range(8)]  # 1.6 MB in 200 kB messages
+    assert _close_code(server.url, parts) == 1009
+    assert "uploads over the 1024 kB allowed" in server.stderr()
+    assert server.alive() and opens_a_session(server.url)
+
+
+def test_a_small_upload_is_not_refused(server):
+    """A lesson-sized upload (here to no button, which viser ignores) keeps the connection."""
+    assert _close_code(server.url, [_upload_start(5000), _upload_part(0, 5000)]) is None
+
+
 # --------------------------------------------------------------------------------------
 # the header rules themselves
 # --------------------------------------------------------------------------------------
