@@ -130,7 +130,7 @@ class RobotLayer(_Layer):
         self.root = target.scene.add_frame(name, show_axes=False)
         self.urdf = ViserUrdf(
             target,
-            load_urdf_with_meshes(robot.spec.path),
+            load_urdf_with_meshes(robot.spec),
             root_node_name=name,
             mesh_color_override=color,
             scale=1.0 if color is None else OVERLAY_SCALE,

@@ -429,10 +429,11 @@ def test_step_joint_by_joint(tab: Tab):
     page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]").press("Home")
     _until(lambda: s.lesson.step == 0, 10, "step 0")
     seen = set()
-    for _ in range(8):
+    for i in range(1, 9):
         page.get_by_role("button", name="Next").click()
+        _until(lambda i=i: s.lesson.step == i, 10, f"step {i}")
         k = s.lesson.rows()["fabrik"]
-        _until(lambda k=k: f"Step {s.lesson.step}/" in tab.step_text(), 10, "the step text")
+        _until(lambda i=i: f"Step {i}/" in tab.step_text(), 10, "the step text")
         if view.joint[k] >= 0:
             j = int(view.joint[k])
             assert s.robot.chain.joint_names[j] in tab.step_text()
