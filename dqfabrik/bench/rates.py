@@ -100,7 +100,7 @@ def format_rates(data: dict) -> str:
                 [name]
                 + [
                     f"{100 * r['success_rate']:.1f}% / {r['mean_iterations']:.1f} / "
-                    f"{r['median_ms_per_solve']:.0f} ms"
+                    f"{_ms(r['median_ms_per_solve'])} ms"
                     for r in picked
                 ]
             )
@@ -112,3 +112,8 @@ def format_rates(data: dict) -> str:
     machine = data["machine"]
     out.append(f"machine: {machine.get('cpu', '?')}, {machine.get('cores', '?')} cores")
     return "\n\n".join(out)
+
+
+def _ms(ms: float) -> str:
+    """Milliseconds to two significant digits (the compiled path is well under 1 ms)."""
+    return f"{ms:.2g}" if ms < 10 else f"{ms:.0f}"
