@@ -47,11 +47,20 @@ def test_rings_answers_are_solves_seeded_by_index(scara, rings):
 
 
 def test_chunk_size_does_not_change_the_answers(scara, rings):
-    """exact=True: one chunk or many give the same per-target figures."""
-    other = run_experiment(scara, 40, settings=PAPER, chunk=40)
+    """One chunk or many give the same per-target figures (to rounding: the compiled batch
+    path may sum in another order), with and without exact re-solves."""
+    for exact in (True, False):
+        one = run_experiment(scara, 40, settings=PAPER, chunk=40, exact=exact)
+        many = run_experiment(scara, 40, settings=PAPER, chunk=7, exact=exact)
+        for m in one.runs:
+            np.testing.assert_array_equal(one.runs[m].iterations, many.runs[m].iterations)
+            np.testing.assert_allclose(one.runs[m].q, many.runs[m].q, atol=1e-12)
     for m in rings.runs:
-        np.testing.assert_array_equal(other.runs[m].iterations, rings.runs[m].iterations)
-        np.testing.assert_array_equal(other.runs[m].q, rings.runs[m].q)
+        np.testing.assert_allclose(
+            one.runs[m].q[rings.runs[m].attempts == 1],
+            rings.runs[m].q[rings.runs[m].attempts == 1],
+            atol=1e-12,
+        )
 
 
 def test_summary_and_histograms(rings):

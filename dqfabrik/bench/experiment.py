@@ -14,18 +14,18 @@ Targets (``targets=``):
   :func:`~dqfabrik.bench.targets.arm_targets`), full poses when ``orientation`` is on;
 * ``"auto"``: rings when the chain is a SCARA-style 2R arm, else random.
 
-How it solves: in chunks of ``chunk`` targets with :func:`dqfabrik.solve_batch`, both methods
-per chunk (so a cancelled run has both methods on the same targets). ``solve_batch`` draws the
-restarts of a whole chunk from one random stream, so a target that restarted in the batch is
-solved again alone with ``solve(..., seed=i)``; every answer is then the one ``solve`` gives
-with ``seed`` = the target's index (as ``dqfabrik bench table1`` does), whatever the chunk.
-A target's time is its share of the batch call's wall time plus its own re-solve if it had
-one (throughput, not the latency of a single ``solve``). The re-solves cost: on 2,000 SCARA
-rings (8 % of FABRIK's solves restart) the run took 4.7 s against 0.35 s for the batch calls
-alone, on 1,000 full-pose puma560 targets with the default settings (39 %) 26 s against 1.4 s
-(shared machine, load about 5); ``exact=False`` keeps the batch's answers (deterministic for
-a given ``chunk``, but a restarted target's answer then depends on which targets share its
-chunk).
+How it solves: in chunks of ``chunk`` targets with :func:`dqfabrik.solve_batch` (the
+compiled path when it is ready), both methods per chunk, so a cancelled run has both methods
+on the same targets. A batch gives each target the answer ``solve(target, seed=0)`` gives (a
+target's restarts depend on the seed and the target only), whatever the chunk. With
+``exact=True`` (the default) the targets that restarted are solved again alone with
+``solve(..., seed=i)``, ``i`` the target's index, as ``dqfabrik bench table1`` seeds them, so
+that the runner's figures are Table 1's. A target's time is its share of the batch call's
+wall time plus its own re-solve if it had one (throughput, not the latency of one ``solve``).
+Measured (shared 2-core machine, load about 5): 1,000 full-pose puma560 targets, default
+settings, both methods: 0.2 s exact, 0.1 s not, on the compiled path; 26 s and 1.4 s on the
+numpy path (39 % of FABRIK's solves restart there). 20,000 SCARA rings, ``exact=False``:
+1.2 s compiled.
 """
 
 from __future__ import annotations
@@ -237,8 +237,8 @@ def run_experiment(
         orientation: full-pose random targets (rings are position only).
         robot: a label for the result (default: the chain's source file name).
         chunk: targets per ``solve_batch`` call (and between progress reports).
-        exact: re-solve restarted targets alone so every answer is ``solve(seed=i)``'s
-            (module docstring); ``False`` is faster.
+        exact: re-solve restarted targets alone with ``seed=i`` (Table 1's seeding);
+            ``False``: every answer is ``solve(seed=0)``'s, a little faster (module docstring).
         progress: called as ``progress(done, total)`` after each chunk, ``total = n``.
         cancel: a ``threading.Event`` (or a callable returning True) that stops the run
             between chunks; the result then holds the targets done so far.
