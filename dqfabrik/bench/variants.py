@@ -247,7 +247,8 @@ def format_ccd_variants(data: dict) -> str:
         "it.: iterations as the solver counts them (FABRIK: forward + backward pass; CCD: one "
         "sweep). joint upd.: single joint turns until the first configuration within 0.01 m "
         "(trace='joint'), as if the error were checked after every joint. ms/it.: "
-        f"{data['scara_settings']['timing']}.",
+        f"{data['scara_settings']['timing']} (FABRIK and the default CCD may run on the "
+        "compiled path, the variants run on numpy: compare the variants with each other).",
     ]
     near_rows = []
     for key, r in s.items():
