@@ -149,7 +149,7 @@ class Session:
                 return
             job = self.lesson.set_target(pose)
             self._show_target(pose)
-        self._submit(job)
+            self._submit(job)  # under the lock: no one sees the new target without its job
 
     def open_lesson(self, saved: dict) -> None:
         """Open a checked saved lesson (:func:`app.lessons.check`): robot, target, start pose,
@@ -279,12 +279,12 @@ class Session:
             if not change.accepted and name in self._fields:
                 kept = display_value(lesson.settings, name)
                 self._show_setting(name, kept)
+            if change.job is not None:
+                self._submit(change.job)  # under the lock, with the setting it runs
             if change.accepted:
                 self._sync_settings()
                 if lesson.settings.compare != was_compare:
                     self._frame_camera()
-        if change.job is not None:
-            self._submit(change.job)
         return change.accepted
 
     async def _on_gizmo(self, event: viser.TransformControlsEvent) -> None:
@@ -315,10 +315,10 @@ class Session:
                 return
             if pose is not None:
                 self._sync_fields(pose)
-        if job is not None:
-            self._submit(job)
-        else:
-            self._redraw()
+            if job is not None:
+                self._submit(job)
+            else:
+                self._draw()
 
     def _on_pose_fields(self, event: viser.GuiEvent) -> None:
         if event.client is None:
@@ -757,7 +757,7 @@ class Session:
             job = lesson.use_as_start() if what == "start" else lesson.use_as_target()
             self._sync_settings()
             self._show_target(lesson.target)
-        self._submit(job)
+            self._submit(job)
 
     def _show_sliders(self, q: np.ndarray) -> None:
         """The teach sliders show ``q`` (their callbacks know it is the server's write)."""

@@ -196,6 +196,24 @@ def _project(camera, point: np.ndarray, width: int, height: int) -> tuple[float,
     return float((x + 1) / 2 * width), float((1 - y) / 2 * height)
 
 
+def _last_seq(s: Session) -> int:
+    return s.published[-1].seq if s.published else 0
+
+
+def _rerun_drawn(s: Session, before: int, cond, what: str, timeout: float = 60) -> None:
+    """Wait until ``cond()`` holds and a lesson solve newer than job ``before`` is drawn."""
+    _until(
+        lambda: (
+            cond()
+            and s.wait_idle(0.05)
+            and _last_seq(s) > before
+            and s.published[-1].kind == "lesson"
+        ),
+        timeout,
+        what,
+    )
+
+
 def _click_preset(tab: Tab, key: str, label: str) -> None:
     """Click a preset button, as a person would, and wait for its solve to be drawn."""
     s = tab.session
@@ -370,8 +388,9 @@ def test_compare_in_the_page(served, tab: Tab):
     their iterations, the step text stepping both methods, both curves in the plot."""
     s = tab.session
     _click_preset(tab, "mid", "Mid")
+    before = _last_seq(s)
     tab.page.locator(f"input[id='{s.ui_setup.compare._impl.uuid}']").click()
-    _until(lambda: s.lesson.settings.compare and s.wait_idle(0.05), 30, "compare on")
+    _rerun_drawn(s, before, lambda: s.lesson.settings.compare, "compare on", 30)
     _camera_settled(served[0], tab)  # compare frames both arms
     tab.mouse_drag(served[0], distance=0.2)
     its = {m: s.lesson.solved[m].result.iterations for m in ("fabrik", "ccd")}
@@ -385,8 +404,9 @@ def test_compare_in_the_page(served, tab: Tab):
     n = max(its.values()) + 1
     _until(lambda: (_uplot_lengths(tab) or [0])[0] == n, 30, "both curves")
     tab.shot("compare")
+    before = _last_seq(s)
     tab.page.locator(f"input[id='{s.ui_setup.compare._impl.uuid}']").click()
-    _until(lambda: not s.lesson.settings.compare and s.wait_idle(0.05), 30, "compare off")
+    _rerun_drawn(s, before, lambda: not s.lesson.settings.compare, "compare off", 30)
 
 
 def test_restarts_are_in_the_trace_and_the_plot(tab: Tab):
@@ -394,16 +414,7 @@ def test_restarts_are_in_the_trace_and_the_plot(tab: Tab):
     reach every attempt, the plot marks the restart, the step text names it."""
     s = tab.session
     assert s.change("start", "initial")
-    tab.page.get_by_role("button", name="Near base").click()  # a preset, as a person would
-    _until(
-        lambda: (
-            np.allclose(s.lesson.target, s.lesson.presets["near"])
-            and s.wait_idle(0.05)
-            and s.published[-1].kind == "lesson"
-        ),
-        60,
-        "the preset's solve",
-    )
+    _click_preset(tab, "near", "Near base")  # a preset, as a person would
     res = s.lesson.solved["fabrik"].result
     assert res.attempts > 1
     view = s.lesson.views["fabrik"]
@@ -422,8 +433,9 @@ def test_step_joint_by_joint(tab: Tab):
     sentence names the joint and its turn, the points it aimed are drawn."""
     page, s = tab.page, tab.session
     page.locator(f"[id='{s.ui_steps.granularity._impl.uuid}']").click()
+    before = _last_seq(s)
     page.get_by_role("option", name="joint turn").click()
-    _until(lambda: s.lesson.settings.granularity == "joint" and s.wait_idle(0.05), 60, "re-run")
+    _rerun_drawn(s, before, lambda: s.lesson.settings.granularity == "joint", "re-run", 60)
     view = s.lesson.views["fabrik"]
     assert view.joint is not None
     page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]").press("Home")
@@ -442,8 +454,9 @@ def test_step_joint_by_joint(tab: Tab):
     assert seen, "no joint turn among the first steps"
     tab.shot("joint_step")
     page.locator(f"[id='{s.ui_steps.granularity._impl.uuid}']").click()
+    before = _last_seq(s)
     page.get_by_role("option", name="stage").click()
-    _until(lambda: s.lesson.settings.granularity == "stage" and s.wait_idle(0.05), 60, "back")
+    _rerun_drawn(s, before, lambda: s.lesson.settings.granularity == "stage", "back", 60)
 
 
 def test_open_a_builtin_lesson(tab: Tab):
@@ -522,8 +535,9 @@ def test_screenshot_of_the_app(browser, served, tmp_path):
     t = _open(browser, served, dpr=1.0, size=(1600, 1250))
     try:
         s = t.session
+        before = _last_seq(s)
         t.page.locator(f"input[id='{s.ui_setup.compare._impl.uuid}']").click()
-        _until(lambda: s.lesson.settings.compare and s.wait_idle(0.05), 60, "compare on")
+        _rerun_drawn(s, before, lambda: s.lesson.settings.compare, "compare on", 60)
         _camera_settled(served[0], t)
         assert min(s.lesson.iterations(m) for m in ("fabrik", "ccd")) > 2
         s.ui_steps.step.value = 2
