@@ -20,6 +20,7 @@ import numpy as np
 import viser
 
 from . import gui as panel
+from .experiment_panel import ExperimentPanel
 from .lesson import Display, Job, Lesson, Settings, display_value, run_job
 from .poses import BadPose, pose_parts, rpy_to_wxyz, wxyz_to_rpy
 from .readout import readout_html
@@ -117,6 +118,7 @@ class Session:
         self.ui_target = panel.target_folder(gui)
         self.ui_solver = panel.solver_folder(gui, self._settings)
         self.ui_circle = panel.circle_folder(gui)
+        self.experiment = ExperimentPanel(target, lambda: self.lesson, self.set_target)
         self.worker = _worker(self)
         self._wire()
         self.worker.submit("robot", initial)
@@ -181,6 +183,7 @@ class Session:
         self._closed = True
         self._playing = False
         self._circle = None
+        self.experiment.close()
         self.worker.close()
 
     # ------------------------------------------------------------------ callbacks
@@ -459,6 +462,7 @@ class Session:
             self._circle = None
             if self._scene is not None:
                 self._scene.remove()
+            self.experiment.set_robot()
             if self.lesson is None:
                 self.lesson = Lesson(robot.chain, self._settings)
                 job = self.lesson.rerun()
@@ -660,6 +664,7 @@ class Session:
         """The panel shows the lesson's settings (a planar arm turns orientation off; a script
         may change them through :meth:`change`)."""
         settings = self.lesson.settings
+        self.experiment.lesson_changed()
         for name in self._fields:
             self._show_setting(name, display_value(settings, name))
         for name, labels in self._choices.items():

@@ -1,0 +1,202 @@
+"""The experiment panel in a session on a live viser server (no browser)."""
+
+from __future__ import annotations
+
+import time
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import viser
+
+from app.experiment import colours, pick, target_pose
+from app.experiment_panel import CLOUD_NAME
+from app.latency import drag, grab, release
+from app.poses import pose_parts
+from app.robot import shipped_specs, spec_from_arg
+from app.session import Session
+
+
+@pytest.fixture(scope="module")
+def app():
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    session = Session(server, shipped_specs(), spec_from_arg("scara"))
+    assert session.wait_ready(60)
+    yield server, session
+    session.close()
+    server.stop()
+
+
+def _run(session: Session, n: int) -> None:
+    p = session.experiment
+    p.n.value = n  # as the page sends a typed number
+    assert p.start()
+    assert p.wait(120)
+    deadline = time.monotonic() + 10
+    while p.experiment is None and time.monotonic() < deadline:
+        time.sleep(0.02)
+
+
+def _load_robot(session: Session, name: str) -> None:
+    session.worker.submit("robot", spec_from_arg(name))
+    deadline = time.monotonic() + 60
+    while session.robot.spec.label != name and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert session.wait_ready(60)
+
+
+def test_run_shows_table_histogram_and_cloud(app):
+    """A run of 60 SCARA targets: Table 1 beside the paper, the histogram, a cloud node of
+    60 points coloured by the lesson's method's iterations, the picks enabled."""
+    _, s = app
+    _run(s, 60)
+    p = s.experiment
+    exp = p.experiment
+    assert exp is not None and len(exp) == 60 and exp.kind == "rings"
+    assert "Done: 60 targets" in p.status.content and not p.progress.visible
+    assert "11.66" in p.table.content and "FABRIK" in p.table.content
+    assert p.histogram.visible and len(p.histogram.data[0]) == len(p.histogram.data[1])
+    assert p.cloud is not None and p.cloud.name == CLOUD_NAME
+    assert p.cloud.points.shape == (60, 3)
+    np.testing.assert_allclose(p.cloud.points, exp.positions, atol=1e-6)
+    np.testing.assert_array_equal(p.cloud.colors, colours(exp, "iterations", "fabrik"))
+    assert not p.download.disabled and not p.picks["slowest-ccd"].disabled
+    assert p.run.label == "Run experiment"
+
+
+def test_colours_follow_the_lesson_method_and_the_dropdown(app):
+    """Switching the lesson to CCD recolours the cloud by CCD's iterations; 'which needed
+    fewer' colours blue, red and grey; the checkbox hides the cloud."""
+    _, s = app
+    p = s.experiment
+    exp = p.experiment
+    assert s.change("method", "ccd")
+    np.testing.assert_array_equal(p.cloud.colors, colours(exp, "iterations", "ccd"))
+    assert "CCD iterations" in p.key.content
+    p.colour_by.value = "which needed fewer"
+    np.testing.assert_array_equal(p.cloud.colors, colours(exp, "fewer", "ccd"))
+    assert "tie" in p.key.content
+    p.show_cloud.value = False
+    assert not p.cloud.visible
+    p.show_cloud.value = True
+    p.colour_by.value = "iterations (lesson's method)"
+    assert s.change("method", "fabrik")
+    s.wait_idle(30)
+
+
+def test_loading_a_target_moves_the_lesson_and_solves(app):
+    """The 'slowest FABRIK target' button loads that target (its position, the current
+    rotation) as the lesson's target and the lesson solves it."""
+    _, s = app
+    p = s.experiment
+    exp = p.experiment
+    assert s.wait_idle(30)
+    before = s.published[-1].seq
+    i = pick(exp, "slowest-fabrik")
+    expected = target_pose(exp, i, s.lesson.target)
+    p._on_pick("slowest-fabrik")(None)
+    got = s.wait_published(before + 1, 30)
+    assert got is not None and got.kind == "lesson"
+    assert s.wait_idle(30)
+    np.testing.assert_allclose(s.lesson.target, expected, atol=1e-12)
+    np.testing.assert_allclose(s.published[-1].target, expected, atol=1e-12)
+    np.testing.assert_allclose(s.gizmo.position, exp.positions[i], atol=1e-6)
+    assert p.index.value == i and f"Target #{i}" in p.picked.content
+    # The typed number: a bad one is refused and kept; a good one loads.
+    p.index.value = 10_000
+    assert p.index_message.visible and p.index.value == i
+    p.index.value = 3
+    assert not p.index_message.visible
+    p.load_index(p._index)
+    assert s.wait_idle(30)
+    time.sleep(0.05)
+    np.testing.assert_allclose(s.lesson.target[:3, 3], exp.positions[3], atol=1e-12)
+
+
+def test_bad_n_is_refused_and_the_old_value_stays(app):
+    _, s = app
+    p = s.experiment
+    p.n.value = 60
+    for bad in (5, 60_000, -3):
+        p.n.value = bad
+        assert p.n_message.visible and "kept 60" in p.n_message.content
+        assert p.n.value == 60 and p._n == 60
+    p.n.value = 100
+    assert not p.n_message.visible and p._n == 100
+
+
+def test_download_sends_the_csv_or_says_why_not(app, tmp_path):
+    """Download CSV sends the bench's CSV to the clicking tab; without a tab, a message."""
+    from dqfabrik.bench.experiment import read_csv
+
+    _, s = app
+    p = s.experiment
+    sent = {}
+    client = SimpleNamespace(send_file_download=lambda name, data: sent.update({name: data}))
+    p._on_download(SimpleNamespace(client=client))
+    ((name, data),) = sent.items()
+    assert name.endswith(".csv") and "scara" in name
+    (tmp_path / name).write_bytes(data)
+    back = read_csv(tmp_path / name)
+    np.testing.assert_array_equal(
+        back.runs["fabrik"].iterations, p.experiment.runs["fabrik"].iterations
+    )
+    p._on_download(SimpleNamespace(client=None))
+    assert "No browser tab" in p.status.content
+
+
+def test_shift_click_near_a_point_loads_it(app):
+    """A shift-click whose ray passes a target point loads that target."""
+    _, s = app
+    p = s.experiment
+    exp = p.experiment
+    k = 7
+    origin = exp.positions[k] + np.array([0.0, 0.0, 2.0])
+    event = SimpleNamespace(ray_origin=tuple(origin), ray_direction=(0.0, 0.0, -1.0))
+    p._on_scene_click(event)
+    assert s.wait_idle(30)
+    time.sleep(0.05)
+    np.testing.assert_allclose(s.lesson.target[:3, 3], exp.positions[k], atol=1e-12)
+
+
+def test_dragging_is_not_blocked_by_a_run(app):
+    """While a large run goes on, a drag's updates are followed and the release solved."""
+    server, s = app
+    p = s.experiment
+    p.n.value = 50_000
+    assert p.start() and p.running
+    try:
+        before = len(s.published)
+        a = s.lesson.target.copy()
+        grab(server)
+        for t in np.linspace(0, 1, 6)[1:]:
+            pose = a.copy()
+            pose[0, 3] += 0.05 * t
+            drag(server, *pose_parts(pose))
+            time.sleep(0.05)
+        release(server)
+        assert s.wait_idle(30)
+        kinds = [q.kind for q in s.published[before:]]
+        assert "follow" in kinds and kinds[-1] == "lesson"
+        assert p.running, "the run ended before the drag did: the test proves nothing"
+    finally:
+        p.cancel()
+        assert p.wait(60)
+    assert p.experiment.cancelled and "Cancelled" in p.status.content
+
+
+def test_a_new_robot_cancels_the_run_and_clears_the_cloud(app):
+    """Switching robot during a run stops it without showing it, removes the cloud and the
+    results; the panel is ready for the new robot."""
+    _, s = app
+    p = s.experiment
+    p.n.value = 50_000
+    assert p.start() and p.cloud is not None
+    _load_robot(s, "planar3")
+    assert p.wait(60)
+    time.sleep(0.1)
+    assert p.cloud is None and p.experiment is None and p.table.content == ""
+    assert p.run.label == "Run experiment" and p.picks["slowest-fabrik"].disabled
+    _run(s, 40)  # random targets on the new arm
+    assert p.experiment.kind == "random" and p.cloud.points.shape == (40, 3)
+    assert "11.66" not in p.table.content
