@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import logging
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -37,7 +37,6 @@ __all__ = [
     "RobotSpec",
     "load_robot",
     "load_urdf_with_meshes",
-    "parse_package_dirs",
     "resolve_mesh_path",
     "shipped_specs",
     "simplify",
@@ -99,23 +98,6 @@ def spec_from_arg(
     label = path.stem + (f" ({', '.join(parts)})" if parts else "")
     pkgs = tuple((name, Path(folder).resolve()) for name, folder in packages)
     return RobotSpec(label, path.resolve(), tip_link=tip_link, base_link=base_link, packages=pkgs)
-
-
-def parse_package_dirs(values: Iterable[str]) -> tuple[tuple[str, Path], ...]:
-    """``--package-dir NAME=PATH`` values as ``(name, folder)`` pairs; ``DQFabrikError`` on a
-    malformed value or a folder that does not exist."""
-    out: dict[str, Path] = {}
-    for value in values:
-        name, sep, folder = value.partition("=")
-        if not sep or not name or not folder or "/" in name:
-            raise dqfabrik.DQFabrikError(
-                f"--package-dir {value!r}: expected NAME=PATH (for meshes named package://NAME/...)"
-            )
-        path = Path(folder).expanduser()
-        if not path.is_dir():
-            raise dqfabrik.DQFabrikError(f"--package-dir {value!r}: {folder} is not a folder")
-        out[name] = path.resolve()
-    return tuple(out.items())
 
 
 class MeshRefused(dqfabrik.DQFabrikError):
@@ -238,20 +220,20 @@ def _subtree(robot: object, base: str) -> object:
     """A copy of a yourdfpy ``Robot`` with only ``base`` and what hangs below it."""
     import yourdfpy
 
-    keep = {base}
-    joints = []
-    grew = True
-    while grew:  # the tree is checked (no cycles), so this adds each joint once
-        grew = False
-        for j in robot.joints:
-            if j.parent in keep and j.child not in keep:
+    below: dict[str, list[object]] = {}
+    for j in robot.joints:
+        below.setdefault(j.parent, []).append(j)
+    keep, joints, stack = {base}, set(), [base]
+    while stack:  # the tree is checked (no cycles); the visited set bounds the walk anyway
+        for j in below.get(stack.pop(), ()):
+            if j.child not in keep:
                 keep.add(j.child)
-                joints.append(j)
-                grew = True
+                joints.add(j.name)
+                stack.append(j.child)
     return yourdfpy.Robot(
         name=robot.name,
         links=[link for link in robot.links if link.name in keep],
-        joints=[j for j in robot.joints if j in joints],
+        joints=[j for j in robot.joints if j.name in joints],
         materials=robot.materials,
     )
 

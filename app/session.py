@@ -11,6 +11,7 @@ client in ``server.on_client_connect`` (two tabs never share state), or on the s
 from __future__ import annotations
 
 import logging
+import re
 import threading
 import time
 from collections import deque
@@ -22,8 +23,9 @@ import viser
 from . import gui as panel
 from .experiment_panel import ExperimentPanel
 from .lesson import Display, Job, Lesson, Settings, display_value, run_job
+from .lessons import builtin_lessons, dumps, loads, snapshot
 from .poses import BadPose, pose_parts, rpy_to_wxyz, wxyz_to_rpy
-from .readout import readout_html
+from .readout import joint_bars_html, readout_html
 from .robot import Robot, RobotSpec, load_robot
 from .scene import ArmLayers, ReachLayer, TrailLayer, add_environment, camera_pose
 from .targets import circle_targets
@@ -71,13 +73,13 @@ class _Scene:
     trails: TrailLayer
     gizmo: viser.TransformControlsHandle
     offset: np.ndarray
+    caption: viser.LabelHandle
 
     def remove(self) -> None:
         for layer in (self.main, self.other, self.reach, self.trails):
             layer.remove()
-        for node in self.env:
+        for node in (*self.env, self.gizmo, self.caption):
             node.remove()
-        self.gizmo.remove()
 
 
 class Session:
@@ -113,12 +115,16 @@ class Session:
         gui = target.gui
         self.ui_lesson = panel.lesson_folder(gui)
         self.ui_steps = panel.step_folder(gui)
+        self.ui_joints = panel.joints_folder(gui)
+        self._syncing_sliders = False
         self.ui_result = panel.result_folder(gui)
         self.ui_setup = panel.setup_folder(gui, list(self.specs), initial.label, self._settings)
         self.ui_target = panel.target_folder(gui)
         self.ui_solver = panel.solver_folder(gui, self._settings)
         self.ui_circle = panel.circle_folder(gui)
         self.experiment = ExperimentPanel(target, lambda: self.lesson, self.set_target)
+        self._builtin = builtin_lessons()
+        self.ui_lessons = panel.lessons_folder(gui, list(self._builtin))
         self.worker = _worker(self)
         self._wire()
         self.worker.submit("robot", initial)
@@ -146,6 +152,12 @@ class Session:
             job = self.lesson.set_target(pose)
             self._show_target(pose)
         self._submit(job)
+
+    def open_lesson(self, saved: dict) -> None:
+        """Open a checked saved lesson (:func:`app.lessons.check`): robot, target, start pose,
+        settings and step (runs on the worker)."""
+        self._circle = None
+        self.worker.submit("open", saved)
 
     def change(self, name: str, value: object) -> bool:
         """Set a solver setting as the panel would (panel units); ``False`` if refused."""
@@ -230,8 +242,13 @@ class Session:
         st.ghosts.on_update(lambda _e: self._redraw())
         st.count.on_update(lambda _e: self._redraw())
         self.ui_setup.robot.on_update(self._on_robot)
+        self.ui_lesson.projector.on_update(lambda _e: self._on_projector())
         self.ui_circle.run.on_click(self._on_circle)
         self.ui_circle.clear.on_click(self._on_clear_trails)
+        lessons = self.ui_lessons
+        lessons.open.on_click(lambda _e: self.open_lesson(self._builtin[lessons.choice.value]))
+        lessons.save.on_click(self._on_save_lesson)
+        lessons.upload.on_upload(self._on_upload_lesson)
 
     def _on_choice(self, name: str, labels: dict[str, str]):
         def callback(event: viser.GuiEvent) -> None:
@@ -396,6 +413,11 @@ class Session:
         self._circle = None
         self.worker.submit("robot", spec)
 
+    def _on_projector(self) -> None:
+        on = bool(self.ui_lesson.projector.value)
+        self.ui_lesson.style.content = panel.PROJECTOR_CSS if on else ""
+        self._redraw()
+
     def _on_circle(self, _event: object) -> None:
         if self._circle is not None:
             self._circle = None
@@ -405,6 +427,25 @@ class Session:
         self._circle = self._circle_runs
         self.ui_circle.run.label = "Stop circle"
         self.worker.submit("circle", self._circle)
+
+    def _on_save_lesson(self, event: viser.GuiEvent) -> None:
+        with self.lock:
+            if self.lesson is None or self.robot is None or event.client is None:
+                return
+            data = snapshot(self.lesson, self.robot.spec.label, title="saved lesson")
+        name = f"dqfabrik-lesson-{self.robot.spec.label}.json"
+        event.client.send_file_download(name, dumps(data).encode())
+
+    def _on_upload_lesson(self, event: viser.GuiEvent) -> None:
+        file = event.target.value
+        try:
+            saved = loads(file.content)
+            if saved["robot"] not in self.specs:
+                raise ValueError(f"robot {saved['robot']!r} is not offered here")
+        except ValueError as exc:
+            self.ui_lessons.note.content = f"*Not opened: {exc}.*"
+            return
+        self.open_lesson(saved)
 
     def _on_clear_trails(self, _event: object) -> None:
         with self.lock:
@@ -453,7 +494,7 @@ class Session:
             del self._published[:-500]
             self._published_cond.notify_all()
 
-    def _load(self, spec: RobotSpec) -> None:
+    def _load(self, spec: RobotSpec, solve: bool = True) -> None:
         """Worker job: show ``spec``'s robot (replacing the current one) and solve once."""
         robot = load_robot(spec)
         target = self.target
@@ -495,9 +536,21 @@ class Session:
                 trails=TrailLayer(target, robot),
                 gizmo=gizmo,
                 offset=offset,
+                caption=target.scene.add_label(
+                    "/caption",
+                    "",
+                    # Above and left of the base, clear of the panel on the right.
+                    position=tuple(
+                        -0.6 * self._compare_offset(robot) / COMPARE_GAP
+                        + np.array([0.0, 0.0, 1.15 * robot.size])
+                    ),
+                    font_screen_scale=1.8,
+                    visible=False,
+                ),
             )
             self._sync_fields(lesson.target)
             self._sync_settings()
+            self._build_teach(robot.chain)
             chain = robot.chain
             self.ui_setup.info.content = (
                 f"{chain.dof} joints, reach {chain.reach:.2f} m, base `{chain.base_link}`, "
@@ -512,7 +565,27 @@ class Session:
                 self.ui_setup.robot.value = spec.label  # _on_robot sees the same robot
             self._frame_camera()
             self._draw()
-        self._submit(job)
+        if solve:
+            self._submit(job)
+
+    def _open(self, saved: dict) -> None:
+        """Worker job: open a saved lesson (switching robots first if it needs another)."""
+        spec = self.specs[saved["robot"]]
+        if self.robot is None or self.robot.spec != spec:
+            self._load(spec, solve=False)
+        with self.lock:
+            job = self.lesson.restore(saved)
+            self._sync_settings()
+            self._show_target(self.lesson.target)
+            title = saved.get("title") or "Lesson"
+            self.ui_lessons.note.content = f"**{title}.** {saved.get('note', '')}"
+            self.ui_lesson.status.content = ""
+            self._frame_camera()
+        self._run(job)
+        demo = saved.get("demo", "")
+        if demo.startswith("circle-"):
+            self.ui_circle.spacing.value = f"{demo.split('-')[1]}°"
+            self._on_circle(None)
 
     def _circle_step(self, run: int) -> None:
         """Worker job: the circle demo, point by point, both methods, with trails."""
@@ -592,12 +665,20 @@ class Session:
             scene.other.label.visible = comparing
             scene.other.show_target(lesson.target if comparing else None)
             self.ui_steps.text.content = panel.step_html(d.text)
+            scene.caption.visible = bool(self.ui_lesson.projector.value)
+            if scene.caption.visible:
+                scene.caption.text = _caption(d)
+            shown = d.q[methods[0]]
+            self.ui_joints.bars.content = joint_bars_html(lesson.chain, shown)
+            if not lesson.teaching:
+                self._show_sliders(shown)
             if d.following:
                 for layers in (scene.main, scene.other):
-                    layers.robot.update(lesson.arm_q)
+                    layers.robot.update(shown)
                     layers.robot.show_moving(True)
                     layers.ghosts.hide()
                     layers.step.hide()
+                    layers.tip_path.visible = False
                 scene.reach.visible = False
                 return
             home = scene.robot.chain.offsets[0]
@@ -619,6 +700,9 @@ class Session:
                     none = np.zeros(0, dtype=np.intp)
                     layers.ghosts.draw(view, none, none, k if stepping else None)
                 layers.step.draw(view, k, _translation(home))
+                upto = np.flatnonzero(view.attached[: k + 1] & (view.stage[: k + 1] != "restart"))
+                same = upto[view.attempt[upto] == view.attempt[k]]
+                layers.draw_tip_path(view.points[same, -1])
             scene.reach.visible = d.out_of_reach
             if self.ui_steps.step.max != max(d.last_step, 1):
                 self.ui_steps.step.max = max(d.last_step, 1)
@@ -641,6 +725,54 @@ class Session:
             plot.bands = data.bands
         plot.scales = panel.plot_scales(data.x_max)
         plot.data = data.columns
+
+    # ------------------------------------------------------------------------- teach
+
+    def _build_teach(self, chain) -> None:
+        joints = self.ui_joints
+        panel.teach_controls(self.target.gui, joints, chain)
+        for slider in joints.sliders:
+            slider.on_update(self._on_teach_slider)
+        joints.use_start.on_click(lambda _e: self._use_taught("start"))
+        joints.use_target.on_click(lambda _e: self._use_taught("target"))
+
+    def _on_teach_slider(self, _event: object) -> None:
+        if self._syncing_sliders:
+            return  # the server showing the arm's angles
+        with self.lock:
+            lesson = self.lesson
+            if lesson is None or len(self.ui_joints.sliders) != lesson.chain.dof:
+                return
+            degrees = [float(s.value) for s in self.ui_joints.sliders]
+            try:
+                lesson.teach(np.radians(degrees))
+            except ValueError as exc:
+                log.warning("dqfabrik app: teach sliders refused: %s", exc)
+                return
+            self._draw()
+
+    def _use_taught(self, what: str) -> None:
+        with self.lock:
+            lesson = self.lesson
+            if lesson is None:
+                return
+            if not lesson.teaching:
+                lesson.teach(lesson.arm_q)
+            job = lesson.use_as_start() if what == "start" else lesson.use_as_target()
+            self._sync_settings()
+            self._show_target(lesson.target)
+        self._submit(job)
+
+    def _show_sliders(self, q: np.ndarray) -> None:
+        """The teach sliders show ``q`` (their callbacks know it is the server's write)."""
+        self._syncing_sliders = True
+        try:
+            for slider, a in zip(self.ui_joints.sliders, np.degrees(q)):
+                value = round(float(a), 1)
+                if slider.value != value:
+                    slider.value = value
+        finally:
+            self._syncing_sliders = False
 
     # ----------------------------------------------------------------------- helpers
 
@@ -721,6 +853,7 @@ def _worker(session: Session):
             "lesson": session._run,
             "follow": session._run,
             "circle": session._circle_step,
+            "open": session._open,
         },
         name=f"dqfabrik-session-{id(session):x}",
     )
@@ -740,6 +873,20 @@ def _inverse(labels: dict[str, str]) -> dict[str, str]:
 def _plane_axes(normal: np.ndarray) -> tuple[bool, bool, bool]:
     """The gizmo's translation axes for a planar arm whose joints turn about ``normal``."""
     return tuple(bool(abs(c) < 0.5) for c in normal)  # type: ignore[return-value]
+
+
+def _caption(d: Display) -> str:
+    """The step in a few words, for the caption in the 3D view (projector mode)."""
+    if d.following or not d.views:
+        return re.sub(r"\*+", "", d.text.split(".")[0])
+    parts = []
+    for m, view in d.views.items():
+        k = d.rows[m]
+        parts.append(
+            f"{METHOD_LABELS[m]}: iteration {int(view.iteration[k])}, {view.stage_title(k)}, "
+            f"{view.error_text(k)}"
+        )
+    return "\n".join(parts)
 
 
 def _status(d: Display) -> str:

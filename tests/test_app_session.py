@@ -253,6 +253,7 @@ def test_step_changes_ghosts_text_and_robot(app):
     s.ui_steps.ghosts.value = False
     assert len(main.ghosts.links[0].batched_positions) == 1  # only the step's copy
     s.ui_steps.ghosts.value = True
+    assert main.tip_path.visible  # the tip's path over the iterations so far
     s.ui_steps.step.value = last
     assert all(f.visible for f in moving)
 
@@ -305,6 +306,56 @@ def test_circle_demo_leaves_two_trails(app):
     assert "Point 13/13" in s.ui_circle.status.content
     s._on_clear_trails(None)
     assert not trails.lines["fabrik"].visible
+
+
+def test_open_a_builtin_lesson_and_a_bad_file(app):
+    """Opening a built-in situation switches robot, sets its settings and target and solves;
+    a bad uploaded file is refused in the panel."""
+    _, s = app
+    title = "Fig. 7: KUKA with joint 5 about z"
+    s.open_lesson(s._builtin[title])
+    _settle(s)
+    assert s.robot.spec.label == "kuka_kr_z5"
+    np.testing.assert_allclose(s.lesson.target, s._builtin[title]["target"])
+    assert s.lesson.solved["fabrik"].result.iterations > 0
+    assert title in s.ui_lessons.note.content
+    assert s.ui_solver.start.value.startswith("the initial pose")
+    s._on_upload_lesson(SimpleNamespace(target=SimpleNamespace(
+        value=SimpleNamespace(name="x.json", content=b'{"dqfabrik_lesson": 1, "robot": "nope"}')
+    )))  # fmt: skip
+    assert "Not opened" in s.ui_lessons.note.content
+    s.ui_setup.robot.value = "puma560"
+    _settle(s)
+    s.change("start", "arm")
+    _settle(s)
+
+
+def test_teach_sliders_and_joint_bars(app):
+    """The joint bars show the step's angles; moving a teach slider poses the arm, and "use as
+    start pose" re-runs the lesson from it."""
+    _, s = app
+    _settle(s)
+    sliders = s.ui_joints.sliders
+    assert len(sliders) == s.robot.chain.dof
+    assert s.robot.chain.joint_names[0] in s.ui_joints.bars.content
+    sliders[1].value = sliders[1].value + 20.0
+    assert s.lesson.teaching
+    q = np.radians([x.value for x in sliders])
+    np.testing.assert_allclose(s._scene.main.robot.q, s.robot.chain.clip(q), atol=1e-9)
+    s._use_taught("start")
+    _settle(s)
+    assert not s.lesson.teaching
+    np.testing.assert_allclose(s.lesson.solved["fabrik"].q0, s.robot.chain.clip(q), atol=1e-9)
+
+
+def test_projector_mode(app):
+    """Projector mode enlarges the panel's text and captions the step in the 3D view."""
+    _, s = app
+    s.ui_lesson.projector.value = True
+    assert "font-size" in s.ui_lesson.style.content
+    assert s._scene.caption.visible and "FABRIK: iteration" in s._scene.caption.text
+    s.ui_lesson.projector.value = False
+    assert s.ui_lesson.style.content == "" and not s._scene.caption.visible
 
 
 def test_switch_robot(app):
