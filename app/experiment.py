@@ -75,6 +75,7 @@ COLOUR_BY = ("iterations", "fewer")
 PICKS = ("slowest-fabrik", "slowest-ccd", "difference")
 """Targets worth loading: the one FABRIK or CCD needed most iterations for, and the one where
 they differ most."""
+KIND_NOTES = {"rings": "Table 1 ring", "random": "random-joint FK"}
 TIE_COLOR = (150, 150, 150)
 RAMP = ((253, 231, 37), (94, 201, 98), (33, 145, 140), (59, 82, 139), (68, 1, 84))
 """Few iterations (yellow) to many (dark violet): a viridis-like ramp read in grey as well."""
@@ -244,7 +245,7 @@ def table_html(exp: Experiment) -> str:
     paper = exp.kind == "rings"
     head = ["", "mean it.", "median it.", "success", "ms/target"]
     if paper:
-        head += ["paper it.", "paper ms"]
+        head += ["paper it."]
     rows = []
     for m in METHODS:
         run = exp.runs[m]
@@ -258,7 +259,7 @@ def table_html(exp: Experiment) -> str:
         ]
         if paper:
             p = PAPER_TABLE1[m]
-            cells += [f"{p['mean_iterations']:.2f}", f"{p['ms_per_solve']:.2f}"]
+            cells += [f"{p['mean_iterations']:.2f}"]
         rows.append(cells)
     style = "padding:1px 5px;text-align:right;border-bottom:1px solid #ddd"
     th = "".join(f'<th style="{style}">{h}</th>' for h in head)
@@ -270,7 +271,7 @@ def table_html(exp: Experiment) -> str:
     s = exp.settings
     beyond = "beyond the paper" if s.get("refine") else "the paper's methods"
     note = (
-        f"{len(exp):,} {exp.kind} targets on {html.escape(exp.robot)}"
+        f"{len(exp):,} {KIND_NOTES.get(exp.kind, exp.kind)} targets on {html.escape(exp.robot)}"
         + (f" (cancelled at {len(exp):,} of {exp.n_requested:,})" if exp.cancelled else "")
         + f"; {beyond}, tolerance {1e3 * float(s.get('tol', 0)):g} mm"
         + (
@@ -284,7 +285,8 @@ def table_html(exp: Experiment) -> str:
     )
     if paper:
         note += (
-            " Paper: 7,200 targets, tolerance 0.01, MATLAB on an i5 (its ms are not comparable)."
+            " Paper (Table 1): 7,200 targets, tolerance 0.01, 62.16 / 66.03 ms per target in "
+            "MATLAB on an i5 (not comparable with these times)."
         )
     return (
         '<div id="dqf-experiment-table" style="font-size:0.85em">'

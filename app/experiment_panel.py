@@ -51,7 +51,10 @@ PICK_LABELS = {
     "difference": "Biggest FABRIK-CCD difference",
 }
 DEFAULT_N = 1000
-POINT_SIZE = 0.012
+HISTOGRAM_PERCENTILE = 98.0
+"""The histogram's x axis ends at this percentile of all iteration counts (a note says how
+many solves needed more), so that the bulk of the targets is not squeezed to the left."""
+POINT_SIZE = 0.009
 """Cloud points' size, as a share of the arm's reach."""
 INTRO = (
     "Solve many reachable targets with **both methods** in the current solver settings, from "
@@ -195,6 +198,7 @@ class ExperimentPanel:
             except ValueError as exc:
                 self.status.content = f"*Could not run: {exc}.*"
                 return False
+            self.n_message.visible = False
             self.run.label = "Cancel"
             self.run.icon = viser.Icon.PLAYER_STOP
             self.progress.value = 0.0
@@ -339,7 +343,7 @@ class ExperimentPanel:
     def _draw_histogram(self, exp: Experiment) -> None:
         x, f, c = histogram_columns(exp)
         its = np.concatenate([r.iterations for r in exp.runs.values()])
-        top = max(float(np.percentile(its, 99.5)) + 1.0, 10.0)
+        top = max(float(np.percentile(its, HISTOGRAM_PERCENTILE)) + 1.0, 10.0)
         beyond = int(np.sum(its >= top))
         with self.target.atomic():
             self.histogram.scales = {

@@ -538,6 +538,68 @@ def test_screenshot_of_the_app(browser, served, tmp_path):
         t.page.close()
 
 
+def test_experiment_of_1000_scara_targets(browser, served):
+    """On the SCARA, a person opens the experiment folder, types N (a bad one is refused),
+    runs 1,000 Table 1 targets and reads Table 1 beside the paper's figures on the page; the
+    targets' cloud is in the scene and the histogram plotted; the slowest FABRIK target loads
+    into the lesson."""
+    from app.experiment import pick
+    from app.experiment_panel import CLOUD_NAME
+
+    t = _open(browser, served, dpr=1.0, size=(1500, 1100))
+    try:
+        page, s = t.page, t.session
+        page.locator(f"[id='{s.ui_setup.robot._impl.uuid}']").click()
+        page.get_by_role("option", name="scara", exact=True).click()
+        _until(lambda: s.robot.spec.label == "scara" and s.wait_ready(1), 60, "the SCARA")
+        p = s.experiment
+        page.get_by_text("Experiment (Table 1)", exact=True).click()
+        box = page.locator(f"[id='{p.n._impl.uuid}']")
+        box.fill("5")
+        box.press("Enter")
+        t.wait_text("must lie between 10 and 50,000")
+        assert p._n == 1000
+        _until(lambda: box.input_value() == "1000", 10, "the kept value shown")
+        page.get_by_role("button", name="Run experiment").click()
+        t.wait_text("Done: 1,000 targets", timeout=120)
+        assert not p.n_message.visible  # the refusal note goes once a run starts
+        exp = p.experiment
+        assert exp.kind == "rings" and len(exp) == 1000
+        table = page.locator("#dqf-experiment-table table")
+        rows = [r.split("\t") for r in table.inner_text().splitlines()]
+        cells = {r[0].strip(): [c.strip() for c in r[1:]] for r in rows if len(r) > 1}
+        for m, label in (("fabrik", "FABRIK"), ("ccd", "CCD")):
+            summary = exp.summary()[m]
+            assert cells[label][0] == f"{summary['mean_iterations']:.2f}"
+            assert cells[label][2] == f"{100 * summary['success_rate']:.1f}%"
+        assert cells["FABRIK"][4] == "6.95" and cells["CCD"][4] == "11.66"
+        _until(lambda: CLOUD_NAME in t.node_names(), 30, "the targets' cloud in the page")
+        uuid = p.histogram._impl.uuid
+        lengths = page.evaluate(
+            """(uuid) => { const u = (window.__viserTestpoints.uplots || {})[uuid];
+                           return u ? u.chart.data.map(a => a.length) : null; }""",
+            uuid,
+        )
+        assert lengths and lengths[0] == len(p.histogram.data[0]) > 2
+        before = s.published[-1].seq
+        page.get_by_role("button", name="Slowest FABRIK target").click()
+        i = pick(exp, "slowest-fabrik")
+        _until(
+            lambda: (
+                np.allclose(s.lesson.target[:3, 3], exp.positions[i])
+                and s.wait_idle(0.05)
+                and s.published[-1].seq > before
+            ),
+            60,
+            "the slowest target's solve",
+        )
+        t.wait_text(f"Target #{i} at")
+        page.locator("#dqf-experiment-table").scroll_into_view_if_needed()
+        t.shot("experiment")
+    finally:
+        t.page.close()
+
+
 def test_switch_robot(tab: Tab):
     """Choosing iiwa7 in the dropdown replaces the robot in the page and solves for it."""
     page, s = tab.page, tab.session
