@@ -20,6 +20,10 @@ Choice (speed against exactness): the app runs with ``exact=False``, keeping the
 answers for the few targets that restarted instead of solving each of them alone again. On
 1,000 puma560 targets in the lesson's default settings the exact run took 226 s against 3.3 s
 (2-core machine, shared); the answers of targets that did not restart are the same either way.
+
+While a run of 50,000 puma560 targets went on, a 20-update drag was still followed update by
+update (median follow latency 11-14 ms against 9-10 ms without a run; the release's lesson
+solve 36-42 ms against 23-26 ms): the run shares the CPU, it does not queue the drag.
 """
 
 from __future__ import annotations
@@ -66,8 +70,9 @@ KINDS = ("auto", "random", "rings")
 """Target kinds: rings on a SCARA-style arm else random (auto), FK of random joints, Table 1's
 rings (SCARA only)."""
 CHUNK = 250
-"""Targets per batch call: a cancel or a progress report waits at most one chunk (~0.8 s on
-puma560, ~0.1 s on the SCARA)."""
+"""Targets per batch call: a cancel or a progress report waits at most one chunk (up to 1.2 s
+on puma560, measured; 2,000 puma560 targets took 8.8 s in chunks of 250, 7.0 s in chunks of 500,
+6.1 s in chunks of 1,000, on the shared 2-core machine)."""
 PROGRESS_PERIOD = 0.2
 """At most five progress reports a second."""
 COLOUR_BY = ("iterations", "fewer")

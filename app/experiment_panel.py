@@ -93,6 +93,7 @@ class ExperimentPanel:
         self._reverting = False
         self._coloured: tuple[str, str] | None = None
         self._point_size = 0.01
+        self._started = False  # a run this panel started is going (cleared by a new robot)
         self.runner = ExperimentRunner(on_progress=self._on_progress, on_done=self._on_done)
         self._build(target.gui)
         self._wire()
@@ -187,7 +188,10 @@ class ExperimentPanel:
         if lesson is None:
             self.status.content = "*The robot is still loading.*"
             return False
-        kind = next(k for k, v in KIND_LABELS.items() if v == self.kind.value)
+        kind = {v: k for k, v in KIND_LABELS.items()}.get(self.kind.value)
+        if kind is None:  # not one of the dropdown's options: a page cannot send that
+            self.status.content = "*Unknown target kind.*"
+            return False
         chain = lesson.chain
         robot = Path(chain.source).stem if getattr(chain, "source", None) else None
         with self._lock:
@@ -198,6 +202,7 @@ class ExperimentPanel:
             except ValueError as exc:
                 self.status.content = f"*Could not run: {exc}.*"
                 return False
+            self._started = True
             self.n_message.visible = False
             self.run.label = "Cancel"
             self.run.icon = viser.Icon.PLAYER_STOP
@@ -219,6 +224,7 @@ class ExperimentPanel:
         """A new robot: stop a run without showing it, clear the results and the cloud."""
         self.runner.reset()
         with self._lock:
+            self._started = False
             self.experiment = None
             self._remove_cloud()
             self._idle_button()
@@ -315,11 +321,16 @@ class ExperimentPanel:
             self.load_index(k)
 
     def _on_progress(self, done: int, total: int, seconds: float) -> None:
+        if not self._started:
+            return  # a new robot came meanwhile
         self.progress.value = 100.0 * done / max(total, 1)
         self.status.content = f"Solved {done:,} of {total:,} targets ({seconds:.1f} s)..."
 
     def _on_done(self, exp: Experiment | None, error: str) -> None:
         with self._lock:
+            if not self._started or (exp is not None and self.runner.result is not exp):
+                return  # a new robot reset the run meanwhile
+            self._started = False
             self._idle_button()
             self.progress.visible = False
             if exp is None:
@@ -383,7 +394,7 @@ class ExperimentPanel:
         self.key.content = colour_key_html(exp, by, method)
 
     def _colouring(self) -> tuple[str, str]:
-        by = next(k for k, v in COLOUR_LABELS.items() if v == self.colour_by.value)
+        by = {v: k for k, v in COLOUR_LABELS.items()}.get(self.colour_by.value, "iterations")
         lesson = self._lesson()
         return by, lesson.settings.method if lesson is not None else "fabrik"
 

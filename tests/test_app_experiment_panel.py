@@ -200,3 +200,16 @@ def test_a_new_robot_cancels_the_run_and_clears_the_cloud(app):
     _run(s, 40)  # random targets on the new arm
     assert p.experiment.kind == "random" and p.cloud.points.shape == (40, 3)
     assert "11.66" not in p.table.content
+
+
+def test_a_kind_that_is_no_option_is_refused(app):
+    """A target kind the dropdown does not offer (a forged message) starts nothing."""
+    _, s = app
+    p = s.experiment
+    good = p.kind.value
+    p.kind._impl.value = "grid"  # what a forged update would leave in the handle
+    try:
+        assert not p.start() and not p.running
+        assert "Unknown target kind" in p.status.content
+    finally:
+        p.kind._impl.value = good
