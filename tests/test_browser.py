@@ -543,7 +543,7 @@ def test_experiment_of_1000_scara_targets(browser, served):
     runs 1,000 Table 1 targets and reads Table 1 beside the paper's figures on the page; the
     targets' cloud is in the scene and the histogram plotted; the slowest FABRIK target loads
     into the lesson."""
-    from app.experiment import pick
+    from app.experiment import colours, pick
     from app.experiment_panel import CLOUD_NAME
 
     t = _open(browser, served, dpr=1.0, size=(1500, 1100))
@@ -596,6 +596,12 @@ def test_experiment_of_1000_scara_targets(browser, served):
         t.wait_text(f"Target #{i} at")
         page.locator("#dqf-experiment-table").scroll_into_view_if_needed()
         t.shot("experiment")
+        # Colour by which method needed fewer iterations, chosen in the page.
+        page.locator(f"[id='{p.colour_by._impl.uuid}']").click()
+        page.get_by_role("option", name="which needed fewer").click()
+        t.wait_text("CCD needed fewer")
+        np.testing.assert_array_equal(p.cloud.colors, colours(exp, "fewer", "fabrik"))
+        t.shot("experiment_fewer")
     finally:
         t.page.close()
 
