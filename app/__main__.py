@@ -24,7 +24,7 @@ if __name__ == "__main__":  # refuse bad --port/--host/--package-dir before the 
 
 import viser
 
-from dqfabrik import DQFabrikError
+from dqfabrik import DQFabrikError, warmup
 
 from . import guard, options
 from .robot import RobotSpec, load_robot, shipped_specs, spec_from_arg
@@ -82,6 +82,8 @@ def main(argv: list[str] | None = None) -> None:
     except Exception as exc:  # a loader failure nobody foresaw: still one line, not a traceback
         parser.error(f"cannot load {args.robot or 'the robot'}: {type(exc).__name__}: {exc}")
     guard.install(hosts=args.allow_host)
+    # Compile the solver's fast path in the background; solves use numpy until it is ready.
+    warmup(block=False)
     server = viser.ViserServer(host=args.host, port=args.port, verbose=False)
     if args.port != 0 and server.get_port() != args.port:  # taken since the check
         server.stop()

@@ -86,6 +86,7 @@ class Context:
     chain: Chain
     limits: Limits
     orientation: bool
+    limits_on: bool
     fold_orientation: bool
     refine: bool
     scale: float
@@ -125,6 +126,7 @@ class Context:
             chain=chain,
             limits=Limits.of(chain, limits),
             orientation=orientation,
+            limits_on=limits,
             fold_orientation=fold_orientation,
             refine=refine,
             scale=scale,

@@ -2,7 +2,9 @@
 
 A single solve is a batch of one. Every target carries its own state (iterations, attempt,
 stall counter, refine damping); each loop step advances the targets still running with numpy
-over the batch, and targets leave the batch when they converge or run out of budget.
+over the batch, and targets leave the batch when they converge or run out of budget. This
+numpy code is the reference; once compiled, :mod:`dqfabrik._jit` does the same per target in
+plain loops (:mod:`dqfabrik._fast` dispatches; ``tests/test_jit.py`` checks the two agree).
 
 Stopping and restarting (gaps the paper leaves open):
 
@@ -15,7 +17,8 @@ Stopping and restarting (gaps the paper leaves open):
   the attempt stalls.
 * Stalls and unreachable targets: an attempt (or its refine phase) that has not improved its
   best score by 1% for ``PATIENCE`` iterations has stalled; the target then restarts from a
-  random configuration inside the limits (seeded by ``seed``), as TRAC-IK does, up to
+  random configuration inside the limits, as TRAC-IK does, drawn from ``seed`` and the target
+  alone (:mod:`dqfabrik._random`: a batch gives each target its own ``solve``'s answer), up to
   ``MAX_ATTEMPTS`` and the iteration budget. A target farther from the first joint than the
   summed link lengths gets one attempt only. The answer is the best configuration over all
   attempts, so an unreachable target ends as close as the arm got, with finite errors and
@@ -27,13 +30,16 @@ Stopping and restarting (gaps the paper leaves open):
 
 from __future__ import annotations
 
+import numbers
+import weakref
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import dq
+from . import _fast, dq
 from ._context import Context
 from ._kernels import half_sine_to_angle, pose_errors, z_from_angles
+from ._random import target_keys, uniforms
 from .ccd import CCD_AIMS, CCD_ORDERS, ccd_iteration
 from .chain import Chain
 from .errors import DQFabrikError
@@ -59,10 +65,22 @@ TRACE_MODES = (False, True, "stage", "joint")
 # ------------------------------------------------------------------------------- input
 
 
-def _parse_targets(targets: np.ndarray, batch: bool) -> tuple[np.ndarray, bool]:
-    """Targets as unit DQs ``(N, 8)`` and whether they carry an orientation."""
-    arr = np.asarray(targets, dtype=float)
+MAX_DISTANCE = 1e6  # m: targets farther from the base are refused (far beyond any arm)
+_KINDS = "iuf"  # numpy dtype kinds a target or q0 may have: integers and reals
+
+
+def _parse_targets(targets: np.ndarray, batch: bool) -> tuple[np.ndarray, bool, np.ndarray]:
+    """Targets as unit DQs ``(N, 8)``, whether they carry an orientation, and the targets as
+    given, as float64 rows ``(N, m)`` (``m`` = 3, 8 or 16; they key the restarts)."""
     what = "targets" if batch else "target"
+    try:
+        arr = np.asarray(targets)
+    except Exception as exc:  # ragged nested sequences and the like
+        raise DQFabrikError(f"{what} must be an array of real numbers ({exc})") from None
+    if arr.dtype.kind not in _KINDS:
+        got = type(targets).__name__ if arr.dtype.kind == "O" else f"dtype {arr.dtype}"
+        raise DQFabrikError(f"{what} must be an array of real numbers, got {got}")
+    arr = arr.astype(float, copy=False)
     if batch:
         ok = (arr.ndim == 2 and arr.shape[1] in (3, 8)) or (
             arr.ndim == 3 and arr.shape[1:] == (4, 4)
@@ -77,6 +95,7 @@ def _parse_targets(targets: np.ndarray, batch: bool) -> tuple[np.ndarray, bool]:
         raise DQFabrikError(f"{what} of shape {arr.shape} contains NaN or inf")
     if not batch:
         arr = arr[None]
+    raw = arr.reshape(len(arr), -1)
     if arr.shape[1:] == (4, 4):
         rot = arr[:, :3, :3]
         err = np.abs(rot @ rot.transpose(0, 2, 1) - np.eye(3)).max(axis=(1, 2))
@@ -87,7 +106,7 @@ def _parse_targets(targets: np.ndarray, batch: bool) -> tuple[np.ndarray, bool]:
                 f"{what}: a (4, 4) target must be a rigid transform (orthonormal rotation, "
                 f"last row 0 0 0 1); {int(bad.sum())} of {len(arr)} are not"
             )
-        return dq.from_matrix(arr), True
+        return _near(dq.from_matrix(arr), what), True, raw
     if arr.shape[1] == 8:
         norm = np.linalg.norm(arr[:, :4], axis=1)
         dot = np.sum(arr[:, :4] * arr[:, 4:], axis=1)
@@ -97,13 +116,29 @@ def _parse_targets(targets: np.ndarray, batch: bool) -> tuple[np.ndarray, bool]:
                 f"{what}: an (8,) target must be a unit dual quaternion (|q_r| = 1, "
                 f"q_r . q_d = 0); {int(bad.sum())} of {len(arr)} are not"
             )
-        return dq.normalize(arr), True
-    return dq.from_translation(arr), False
+        return _near(dq.normalize(arr), what), True, raw
+    return _near(dq.from_translation(arr), what), False, raw
+
+
+def _near(tgt: np.ndarray, what: str) -> np.ndarray:
+    """``tgt`` if every target lies within ``MAX_DISTANCE`` of the base (per coordinate)."""
+    far = float(np.abs(dq.translation(tgt)).max())
+    if far > MAX_DISTANCE:
+        raise DQFabrikError(
+            f"{what}: a target {far:.3g} m from the base is refused; targets must lie within "
+            f"{MAX_DISTANCE:.0e} m of it"
+        )
+    return tgt
 
 
 def _parse_q0(chain: Chain, q0: np.ndarray | None, n: int, limits: bool) -> np.ndarray:
     if q0 is None:
         return np.broadcast_to(chain.default_q(), (n, chain.dof)).copy()
+    kind = np.asarray(q0).dtype.kind
+    if kind not in _KINDS:
+        raise DQFabrikError(
+            f"q0 must be an array of real numbers (rad), got {np.asarray(q0).dtype}"
+        )
     q = chain.check_q(q0, "q0")
     if q.ndim == 1:
         q = np.broadcast_to(q, (n, chain.dof))
@@ -235,16 +270,15 @@ def _run(
     targets: np.ndarray,
     q0: np.ndarray,
     max_iter: int,
-    seed: int,
+    keys: np.ndarray,
     trace: bool | str,
     has_orientation: bool,
 ) -> tuple[BatchResult, Trace | None]:
-    """Solve every target; ``has_orientation`` False (position targets) reports orientation
-    errors as 0."""
+    """Solve every target; ``keys (N,)`` seed each target's restarts (see :mod:`._random`);
+    ``has_orientation`` False (position targets) reports orientation errors as 0."""
     chain = ctx.chain
     n_targets = len(targets)
     iterate = fabrik_iteration if method == "fabrik" else ccd_iteration
-    rng = np.random.default_rng(seed)
     sample_lo = np.where(np.isfinite(chain.lower), chain.lower, -np.pi)
     sample_hi = np.where(np.isfinite(chain.upper), chain.upper, np.pi)
 
@@ -314,7 +348,8 @@ def _run(
             ]
             st.done[np.setdiff1d(stalled, fresh_start)] = True
             if fresh_start.size:
-                q_new = rng.uniform(sample_lo, sample_hi, size=(fresh_start.size, chain.dof))
+                u = uniforms(keys[fresh_start], st.attempts[fresh_start] * chain.dof, chain.dof)
+                q_new = sample_lo + (sample_hi - sample_lo) * u
                 st.z[fresh_start] = ctx.limits.clamp(z_from_angles(q_new))
                 fr = ctx.frames(st.z[fresh_start])
                 sc_new = score(fr, targets[fresh_start])
@@ -429,39 +464,104 @@ def _solve(
     fold_orientation: bool,
     ccd_order: str = "tip-first",
     ccd_aim: str = "least-squares",
+    jit: bool = True,
 ) -> tuple[BatchResult, Trace | None]:
-    """Check every argument, then run: the one path behind solve and solve_batch."""
+    """Check every argument, then run: the one path behind solve and solve_batch.
+
+    ``jit``: a batch may run on the compiled path (:mod:`dqfabrik._fast`) when it is ready;
+    False keeps it on numpy (the reference, for tests)."""
     if not isinstance(chain, Chain):
         raise DQFabrikError(f"chain must be a dqfabrik.Chain, got {type(chain).__name__}")
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise DQFabrikError(f"method must be one of {METHODS}, got {method!r}")
-    if ccd_order not in CCD_ORDERS:
+    tol = _positive("tol", tol)
+    orientation_tol = _positive("orientation_tol", orientation_tol, top=np.pi)
+    budget = DEFAULT_MAX_ITER[method] if max_iter is None else _integer("max_iter", max_iter)
+    seed = _integer("seed", seed, top=2**64 - 1)
+    if not isinstance(ccd_order, str) or ccd_order not in CCD_ORDERS:
         raise DQFabrikError(f"ccd_order must be one of {CCD_ORDERS}, got {ccd_order!r}")
-    if ccd_aim not in CCD_AIMS:
+    if not isinstance(ccd_aim, str) or ccd_aim not in CCD_AIMS:
         raise DQFabrikError(f"ccd_aim must be one of {CCD_AIMS}, got {ccd_aim!r}")
-    if isinstance(trace, str) and trace not in TRACE_MODES:
-        raise DQFabrikError(f"trace must be True, False, 'stage' or 'joint', got {trace!r}")
-    trace = "joint" if isinstance(trace, str) and trace == "joint" else bool(trace)
-    for name, value in (("tol", tol), ("orientation_tol", orientation_tol)):
-        if not (np.isfinite(value) and value > 0):
-            raise DQFabrikError(f"{name} must be a positive number, got {value!r}")
-    budget = DEFAULT_MAX_ITER[method] if max_iter is None else int(max_iter)
-    if budget < 0:
-        raise DQFabrikError(f"max_iter must be >= 0, got {max_iter!r}")
-    tgt, has_ori = _parse_targets(targets, batch=batch)
-    ctx = Context.make(
+    if isinstance(trace, str):
+        if trace not in TRACE_MODES:
+            raise DQFabrikError(f"trace must be True, False, 'stage' or 'joint', got {trace!r}")
+        trace_mode = "joint" if trace == "joint" else True
+    else:
+        trace_mode = _flag("trace", trace)
+    flags = {
+        name: _flag(name, value)
+        for name, value in (
+            ("orientation", orientation),
+            ("limits", limits),
+            ("refine", refine),
+            ("fold_orientation", fold_orientation),
+        )
+    }
+    tgt, has_ori, raw = _parse_targets(targets, batch=batch)
+    ctx = context(
         chain,
-        orientation=bool(orientation and has_ori),
-        limits=bool(limits),
-        fold_orientation=bool(fold_orientation),
-        refine=bool(refine),
-        tol=float(tol),
-        orientation_tol=float(orientation_tol),
+        orientation=flags["orientation"] and has_ori,
+        limits=flags["limits"],
+        fold_orientation=flags["fold_orientation"],
+        refine=flags["refine"],
+        tol=tol,
+        orientation_tol=orientation_tol,
         ccd_order=ccd_order,
         ccd_aim=ccd_aim,
     )
-    q_start = _parse_q0(chain, q0, len(tgt), limits)
-    return _run(ctx, method, tgt, q_start, budget, seed, trace, has_ori)
+    q_start = _parse_q0(chain, q0, len(tgt), flags["limits"])
+    # The kernels implement the default CCD (tip-first, least-squares aim) only.
+    if batch and jit and ccd_order == CCD_ORDERS[0] and ccd_aim == CCD_AIMS[0]:
+        key = (method, ctx.orientation, ctx.limits_on, ctx.fold_orientation, ctx.refine, tol,
+               orientation_tol, budget)  # fmt: skip
+        res = _fast.try_solve_batch(chain, key, raw, q_start, seed)
+        if res is not None:
+            return res, None
+    _fast.last_path = "numpy"
+    keys = target_keys(seed, raw)
+    return _run(ctx, method, tgt, q_start, budget, keys, trace_mode, has_ori)
+
+
+def _positive(name: str, value: object, top: float = np.inf) -> float:
+    """``value`` as a float in ``(0, top]``, else a DQFabrikError naming ``name``."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    if ok and np.isfinite(value) and 0 < value <= top:
+        return float(value)
+    bound = "a positive number" if top == np.inf else f"a number in (0, {top:.6g}]"
+    raise DQFabrikError(f"{name} must be {bound}, got {value!r}")
+
+
+def _integer(name: str, value: object, top: int = 2**62) -> int:
+    """``value`` as an int in ``[0, top]``, else a DQFabrikError naming ``name``."""
+    if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)):
+        raise DQFabrikError(f"{name} must be an integer, got {value!r}")
+    if not 0 <= int(value) <= top:
+        raise DQFabrikError(f"{name} must be an integer in [0, {top}], got {value!r}")
+    return int(value)
+
+
+def _flag(name: str, value: object) -> bool:
+    """``value`` as a bool (a bool, or the integers 0 and 1), else a DQFabrikError."""
+    if isinstance(value, (bool, np.bool_)) or (
+        isinstance(value, numbers.Integral) and value in (0, 1)
+    ):
+        return bool(value)
+    raise DQFabrikError(f"{name} must be True or False, got {value!r}")
+
+
+_CONTEXTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def context(chain: Chain, **options) -> Context:
+    """The :class:`Context` of ``chain`` and ``options``, made once and reused."""
+    per_chain = _CONTEXTS.setdefault(chain, {})
+    key = tuple(sorted(options.items()))
+    ctx = per_chain.get(key)
+    if ctx is None:
+        if len(per_chain) >= 64:  # a GUI sweeping a tolerance must not grow this forever
+            per_chain.clear()
+        ctx = per_chain[key] = Context.make(chain, **options)
+    return ctx
 
 
 def solve(
@@ -492,13 +592,15 @@ def solve(
         q0: start configuration ``(dof,)`` in rad; default zeros moved inside the limits.
         orientation: control the orientation too (when the target has one).
         limits: keep every joint inside its limits.
-        tol: position tolerance (m). orientation_tol: orientation tolerance (rad).
-        max_iter: iteration budget over all attempts; ``None``: 300.
+        tol: position tolerance (m), > 0. orientation_tol: orientation tolerance (rad), in
+            ``(0, pi]``.
+        max_iter: iteration budget over all attempts (an integer >= 0); ``None``: 300.
         trace: also return every step (see :class:`~dqfabrik.result.Trace`): ``True`` (or
             ``"stage"``) one row per stage, ``"joint"`` one row per single joint's turn inside
             the stages (a CCD sweep's joints, FABRIK's forward, backward and orientation
             joints); both end in the same answer.
-        seed: seeds the restarts.
+        seed: seeds the restarts (an integer >= 0); a target's restarts depend on ``seed``
+            and the target only.
         refine: beyond the paper: polish with damped least squares when the method slows down
             or stalls (trace stage ``"refine"``).
         fold_orientation: beyond the paper (FABRIK): carry the target frame through both
@@ -513,6 +615,15 @@ def solve(
     Returns:
         An :class:`~dqfabrik.result.IKResult`.
     """
+    # The compiled path answers when it is ready and takes every argument as given; otherwise
+    # (including any option or mode it does not know) the numpy path below answers.
+    if ccd_order == "tip-first" and ccd_aim == "least-squares":
+        fast = _fast.try_solve(
+            chain, target, method, q0, orientation, limits, tol, orientation_tol, max_iter,
+            trace, seed, refine, fold_orientation,
+        )  # fmt: skip
+        if fast is not None:
+            return fast
     if q0 is not None and np.ndim(q0) != 1:
         raise DQFabrikError(f"q0 must have shape ({chain.dof},), got shape {np.shape(q0)}")
     res, tr = _solve(
@@ -541,10 +652,12 @@ def solve_batch(
     ccd_order: str = "tip-first",
     ccd_aim: str = "least-squares",
 ) -> BatchResult:
-    """:func:`solve` for ``N`` targets at once, vectorised over targets.
+    """:func:`solve` for ``N`` targets at once: each target's answer is its own ``solve``'s.
 
     ``targets`` is ``(N, 4, 4)``, ``(N, 8)`` or ``(N, 3)``; ``q0`` is ``(dof,)`` or
-    ``(N, dof)``. Returns a :class:`~dqfabrik.result.BatchResult` (no trace).
+    ``(N, dof)``. Returns a :class:`~dqfabrik.result.BatchResult` (no trace). Runs the compiled
+    kernels over the cores once they are ready (:func:`dqfabrik.warmup`), else numpy
+    vectorised over targets.
     """
     res, _ = _solve(
         chain, targets, batch=True, q0=q0, trace=False, seed=seed, method=method,

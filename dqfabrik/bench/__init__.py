@@ -8,6 +8,8 @@
 * ``models``: kuka_kr_z5, kuka_kr_y5 and puma560 reaching a target turned 90 deg about z
   (Figure 7).
 * ``peers``: ikpy beside FABRIK and CCD on the shipped 6- and 7-DOF arms.
+* ``rates``: success, iterations and time per shipped robot, method and settings.
+* ``speed``: the cost of one ``solve()``, compiled and numpy, beside ikpy (issue 9).
 * ``motion``: the paper's smoother-motion claim measured: joint travel per iteration, the
   largest single-iteration joint change, the tip's path against the straight line, on the
   Table 1 targets and the 6- and 7-DOF arms (:mod:`dqfabrik.motion`).
@@ -57,6 +59,7 @@ from .experiments import (
 )
 from .motion import format_motion, run_motion
 from .rates import format_rates, run_rates
+from .speed import format_speed, run_speed
 from .targets import ArmTargets, ScaraDatabase, arm_targets, scara_database
 from .variants import CCD_VARIANTS, format_ccd_variants, joint_updates, run_ccd_variants
 
@@ -82,6 +85,7 @@ __all__ = [
     "run_motion",
     "run_peers",
     "run_rates",
+    "run_speed",
     "run_table1",
     "scara_database",
     "write_csv",
@@ -144,6 +148,14 @@ BENCHMARKS: dict[str, Benchmark] = {
             "README's Measured tables; 300 FK targets per robot)",
             run_rates,
             format_rates,
+            None,
+        ),
+        Benchmark(
+            "speed",
+            "what one solve() costs on ur5: compiled and numpy paths, ikpy, a traced drag, "
+            "solve_batch throughput and compile times (300 FK targets; the README's speed table)",
+            run_speed,
+            format_speed,
             None,
         ),
         Benchmark(
