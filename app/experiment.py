@@ -17,13 +17,17 @@ tested without a browser:
   lesson, and its pose.
 
 Choice (speed against exactness): the app runs with ``exact=False``, keeping the batch solver's
-answers for the few targets that restarted instead of solving each of them alone again. On
-1,000 puma560 targets in the lesson's default settings the exact run took 226 s against 3.3 s
-(2-core machine, shared); the answers of targets that did not restart are the same either way.
+answers for the targets that restarted instead of solving each of them alone again. On 1,000
+puma560 targets in the lesson's default settings (half of FABRIK's solves restart) the exact run
+took 226 s against 3.3 s on the numpy path (which answers until the compiled kernels are ready,
+and always for base-first CCD), and 1.3 s against 0.6 s on the compiled path (2-core machine,
+shared); the answers of targets that did not restart are the same either way.
 
-While a run of 50,000 puma560 targets went on, a 20-update drag was still followed update by
-update (median follow latency 11-14 ms against 9-10 ms without a run; the release's lesson
-solve 36-42 ms against 23-26 ms): the run shares the CPU, it does not queue the drag.
+While a run of 50,000 puma560 targets went on (numpy path), a 20-update drag was still followed
+update by update (median follow latency 11-14 ms against 9-10 ms without a run; the release's
+lesson solve 36-42 ms against 23-26 ms); on the compiled path the run of 50,000 took 27 s and
+the drag's follow latency was 10-18 ms (median) against 5-8 ms, the release 35 ms against 11 ms:
+the run shares the CPU, it does not queue the drag.
 """
 
 from __future__ import annotations
@@ -71,8 +75,8 @@ KINDS = ("auto", "random", "rings")
 rings (SCARA only)."""
 CHUNK = 250
 """Targets per batch call: a cancel or a progress report waits at most one chunk (up to 1.2 s
-on puma560, measured; 2,000 puma560 targets took 8.8 s in chunks of 250, 7.0 s in chunks of 500,
-6.1 s in chunks of 1,000, on the shared 2-core machine)."""
+on puma560 on the numpy path, about 1 s on the compiled one, measured on the shared machine;
+2,000 numpy-path puma560 targets took 8.8 s in chunks of 250 against 7.0 s in chunks of 500)."""
 PROGRESS_PERIOD = 0.2
 """At most five progress reports a second."""
 COLOUR_BY = ("iterations", "fewer")
