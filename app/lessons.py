@@ -188,6 +188,15 @@ def builtin_lessons() -> dict[str, dict]:
         "swings the arm round; FABRIK's stages stay close to the line.",
     )
     add(
+        "Fig. 5: a far SCARA target, where CCD is slow",
+        "scara",
+        _pose((0.68 * math.cos(math.radians(60)), 0.68 * math.sin(math.radians(60)), z)),
+        {**paper, "compare": True},
+        "Near full stretch (0.68 of 0.70 m) from the stretched start: CCD's sweeps each gain "
+        "a little on an almost straight arm, FABRIK's forward and backward stages bend it "
+        "in a few iterations.",
+    )
+    add(
         "Near the base, where FABRIK is slow (Table 1)",
         "scara",
         _pose((0.09, 0.09, z)),

@@ -86,7 +86,7 @@ def test_builtin_situations_open(builtins):
     reached by the paper's method (checked by yourdfpy's FK)."""
     from tests.helpers import ReferenceFK
 
-    assert len(builtins) >= 8
+    assert len(builtins) >= 9
     for title, saved in builtins.items():
         lesson = _opened(saved)
         res = lesson.solved[lesson.settings.methods()[0]].result
@@ -102,6 +102,12 @@ def test_near_the_base_fabrik_is_slower(builtins):
     observation)."""
     lesson = _opened(builtins["Near the base, where FABRIK is slow (Table 1)"])
     assert lesson.iterations("fabrik") > lesson.iterations("ccd")
+
+
+def test_far_target_ccd_is_slower(builtins):
+    """The far SCARA situation: CCD needs more iterations than FABRIK."""
+    lesson = _opened(builtins["Fig. 5: a far SCARA target, where CCD is slow"])
+    assert lesson.iterations("ccd") > lesson.iterations("fabrik")
 
 
 def test_behind_the_base_both_joints_pin(builtins):
