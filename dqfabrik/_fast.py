@@ -281,6 +281,28 @@ def _real(x: object) -> bool:
     return isinstance(x, (float, int)) and not isinstance(x, bool)
 
 
+_ENTRY: list = []
+"""The compiled ``solve_one``'s entry point, once it has its one signature."""
+
+
+def _solve_one(jit, args: tuple) -> int:
+    """``jit.solve_one(*args)``. Every call passes the same argument types (one compiled
+    signature serves all options), so after the first call the dispatcher's type matching is
+    skipped: the entry point is called directly (measured: 4-5 us less per call with cold
+    caches, a twentieth of an interleaved solve). Arguments of other types make the entry
+    point raise TypeError before it runs; the dispatcher then answers."""
+    if _ENTRY:
+        try:
+            return _ENTRY[0](*args)
+        except TypeError:
+            pass
+    rows = jit.solve_one(*args)
+    signatures = jit.solve_one.signatures
+    if not _ENTRY and len(signatures) == 1:
+        _ENTRY.append(jit.solve_one.overloads[signatures[0]].entry_point)
+    return rows
+
+
 def try_solve(
     chain, target, method, q0, orientation, limits, tol, orientation_tol, max_iter, trace,
     seed, refine, fold_orientation,
@@ -351,8 +373,8 @@ def try_solve(
     stats = np.empty(4, dtype=np.int64)
     errs = np.empty(2)
     start = pack.default_q if q0 is None else q0
-    rows = jit.solve_one(
-        *pack.args, raw, start, np.uint64(seed), trace, tr, q, limited, stats, errs
+    rows = _solve_one(
+        jit, (*pack.args, raw, start, np.uint64(seed), trace, tr, q, limited, stats, errs)
     )
     if rows < 0:
         return None  # refused input: the numpy path raises the error that says why
