@@ -34,7 +34,7 @@ from .experiment import (
     target_pose,
 )
 from .lesson import Lesson
-from .traceview import METHOD_COLORS
+from .traceview import METHOD_COLORS, css
 
 __all__ = ["CLOUD_NAME", "ExperimentPanel"]
 
@@ -65,8 +65,7 @@ INTRO = (
 
 
 def _rgb(m: str, alpha: float | None = None) -> str:
-    r, g, b = METHOD_COLORS[m]
-    return f"rgb({r},{g},{b})" if alpha is None else f"rgba({r},{g},{b},{alpha})"
+    return css(METHOD_COLORS[m], alpha)
 
 
 class ExperimentPanel:

@@ -11,11 +11,12 @@ import math
 import re
 from dataclasses import dataclass
 
+import numpy as np
 import viser
 
 from .lesson import Settings
 from .plot import AUX_CLASS, Y_RANGE
-from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS, STAGE_COLORS, STAGE_TITLES
+from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS, STAGE_COLORS, STAGE_TITLES, css
 
 __all__ = [
     "CircleControls",
@@ -49,13 +50,9 @@ INSTRUCTIONS = (
 PAGE_CSS = f"<style>.u-legend .{AUX_CLASS} {{ display: none !important; }}</style>"
 
 
-def _css(rgb: tuple[int, int, int]) -> str:
-    return "#{:02x}{:02x}{:02x}".format(*rgb)
-
-
 def _swatch(rgb: tuple[int, int, int], text: str, shape: str = "border-radius:2px") -> str:
     return (
-        f'<span style="display:inline-block;width:0.9em;height:0.9em;background:{_css(rgb)};'
+        f'<span style="display:inline-block;width:0.9em;height:0.9em;background:{css(rgb)};'
         f'{shape};margin:0 0.3em 0 0.6em;vertical-align:middle"></span>{text}'
     )
 
@@ -184,8 +181,6 @@ def plot_scales(x_max: float) -> dict[str, dict]:
 
 def result_folder(gui: viser.GuiApi) -> ResultControls:
     """The result table (one colour per method) and the error curves."""
-    import numpy as np
-
     with gui.add_folder("Result"):
         readout = gui.add_html("")
         plot = gui.add_uplot(
@@ -199,8 +194,9 @@ def result_folder(gui: viser.GuiApi) -> ResultControls:
         )
         plot_key = gui.add_markdown(
             "Dotted: each iteration's joint travel (every joint's turn added up, degrees). "
-            "Shaded band: refine's iterations (beyond the paper); square at the top: a "
-            "restart; yellow dot: the step shown. Thin line in the scene: the tip's path."
+            "Shaded band: refine's iterations (beyond the paper); a dot at the top in the "
+            "method's colour: a restart; yellow dot: the step shown. Thin line in the scene: "
+            "the tip's path."
         )
     return ResultControls(readout, plot, plot_key)
 

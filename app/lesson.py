@@ -34,7 +34,7 @@ import numpy as np
 import dqfabrik
 from dqfabrik import dq
 
-from .plot import PlotData, build_plot, per_iteration
+from .plot import PlotData, build_plot
 from .poses import checked_pose
 from .targets import plane_normal, presets
 from .traceview import METHOD_LABELS, METHODS, TraceView
@@ -561,9 +561,6 @@ class Lesson:
     def iterations(self, method: str) -> int:
         """Iterations of ``method``'s lesson solve, over all attempts."""
         return int(self.solved[method].result.iterations)
-
-    def per_iteration(self, method: str) -> dict[str, np.ndarray]:
-        return per_iteration(self.views[method])
 
 
 def unmet_reason(

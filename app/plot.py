@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .traceview import METHOD_COLORS, METHOD_LABELS, TraceView
+from .traceview import METHOD_COLORS, METHOD_LABELS, TraceView, css
 
 __all__ = ["AUX_CLASS", "PlotData", "Y_RANGE", "build_plot", "per_iteration"]
 
@@ -43,12 +43,6 @@ class PlotData:
     def column(self, label: str) -> np.ndarray:
         """The data of the series labelled ``label``."""
         return self.columns[self.labels.index(label)]
-
-
-def _css(rgb: tuple[int, int, int], alpha: float | None = None) -> str:
-    if alpha is None:
-        return "#{:02x}{:02x}{:02x}".format(*rgb)
-    return f"rgba({rgb[0]}, {rgb[1]}, {rgb[2]}, {alpha})"
 
 
 def per_iteration(view: TraceView) -> dict[str, np.ndarray]:
@@ -110,14 +104,14 @@ def build_plot(views: dict[str, TraceView], marks: dict[str, int], orientation: 
         colour = METHOD_COLORS[m]
         cols.append(_floor(pad(p["pos"])))
         series.append(
-            {"label": f"{METHOD_LABELS[m]} position (mm)", "stroke": _css(colour), "width": 2.5}
+            {"label": f"{METHOD_LABELS[m]} position (mm)", "stroke": css(colour), "width": 2.5}
         )
         if orientation:
             cols.append(_floor(pad(p["ori"])))
             series.append(
                 {
                     "label": f"{METHOD_LABELS[m]} orientation (°)",
-                    "stroke": _css(colour),
+                    "stroke": css(colour),
                     "width": 1.5,
                     "dash": (6.0, 4.0),
                 }
@@ -126,7 +120,7 @@ def build_plot(views: dict[str, TraceView], marks: dict[str, int], orientation: 
         series.append(
             {
                 "label": f"{METHOD_LABELS[m]} joint travel (°)",
-                "stroke": _css(colour, 0.6),
+                "stroke": css(colour, 0.6),
                 "width": 1.5,
                 "dash": (2.0, 3.0),
             }
@@ -161,16 +155,16 @@ def build_plot(views: dict[str, TraceView], marks: dict[str, int], orientation: 
                 series.append(
                     {"label": f"{METHOD_LABELS[m]} refine {edge}", "class": AUX_CLASS, "width": 0}
                 )
-            bands.append({"series": (i, i + 1), "fill": _css(colour, 0.12)})
+            bands.append({"series": (i, i + 1), "fill": css(colour, 0.12)})
         if p["restart"].any():
             cols.append(np.where(pad(p["restart"].astype(float), 0.0) > 0, RESTART_Y, np.nan))
             series.append(
                 {
                     "label": f"{METHOD_LABELS[m]} restart",
                     "class": AUX_CLASS,
-                    "stroke": _css(colour),
+                    "stroke": css(colour),
                     "width": 0,
-                    "points": {"show": True, "size": 12, "fill": _css(colour), "stroke": "#000000"},
+                    "points": {"show": True, "size": 12, "fill": css(colour), "stroke": "#000000"},
                 }
             )
     return PlotData(tuple(cols), tuple(series), tuple(bands), float(x[-1]))

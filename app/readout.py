@@ -15,13 +15,9 @@ import numpy as np
 import dqfabrik
 
 from .lesson import Solved
-from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS
+from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS, css
 
 __all__ = ["joint_bars_html", "readout_html"]
-
-
-def _css(rgb: tuple[int, int, int]) -> str:
-    return "#{:02x}{:02x}{:02x}".format(*rgb)
 
 
 def readout_html(solved: dict[str, Solved], chain: dqfabrik.Chain, orientation: bool) -> str:
@@ -38,7 +34,7 @@ def readout_html(solved: dict[str, Solved], chain: dqfabrik.Chain, orientation: 
         ("converged", lambda s: "yes" if s.result.converged else "<b>no</b>"),
         ("iterations", lambda s: str(s.result.iterations)),
         ("attempts", lambda s: str(s.result.attempts)),
-        ("time", lambda s: f"{s.ms:.0f} ms"),
+        ("time", lambda s: f"{s.ms:.2g} ms" if s.ms < 10 else f"{s.ms:.0f} ms"),
         ("position err.", lambda s: f"{s.result.position_error * 1e3:.2f} mm"),
     ]
     if orientation:
@@ -46,7 +42,7 @@ def readout_html(solved: dict[str, Solved], chain: dqfabrik.Chain, orientation: 
     rows.append(("at a limit", limits))
     cell = 'style="padding:1px 8px;text-align:right"'
     head = "".join(
-        f'<th {cell}><span style="color:{_css(METHOD_COLORS[m])}">'
+        f'<th {cell}><span style="color:{css(METHOD_COLORS[m])}">'
         f"{html.escape(METHOD_LABELS[m])}</span></th>"
         for m in methods
     )

@@ -14,6 +14,7 @@ from viser.extras import ViserUrdf
 
 from dqfabrik.dq import translation as dqfabrik_translation
 
+from .poses import pose_parts
 from .robot import Robot, load_urdf_with_meshes
 from .traceview import METHOD_COLORS, METHOD_LABELS, STAGE_COLORS, TraceView, ramp, stage_kind
 
@@ -490,10 +491,7 @@ class ArmLayers(_Layer):
         if pose is None:
             self.target.visible = False
             return
-        from dqfabrik import dq
-
-        self.target.wxyz = dq.quat_from_matrix(pose[:3, :3])
-        self.target.position = pose[:3, 3]
+        self.target.wxyz, self.target.position = pose_parts(pose)
         self.target.visible = True
 
     def remove(self) -> None:

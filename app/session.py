@@ -20,6 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
+import dqfabrik
+
 from . import gui as panel
 from .experiment_panel import ExperimentPanel
 from .lesson import Display, Job, Lesson, Settings, display_value, run_job
@@ -30,6 +32,7 @@ from .robot import Robot, RobotSpec, load_robot
 from .scene import ArmLayers, ReachLayer, TrailLayer, add_environment, camera_pose
 from .targets import circle_targets
 from .traceview import METHOD_LABELS, METHODS
+from .worker import LatestWorker
 
 __all__ = ["Published", "Session"]
 
@@ -109,14 +112,15 @@ class Session:
         self._circle: int | None = None  # the running circle demo's number
         self._circle_runs = 0
         self._closed = False
-        self._reverting: str | None = None
+        # The widget the server is writing: viser fires its callback at once, in the writing
+        # thread, and the callback must not take the server's value for a user's edit.
+        self._writing: str | None = None
         self._settings = settings or Settings()
 
         gui = target.gui
         self.ui_lesson = panel.lesson_folder(gui)
         self.ui_steps = panel.step_folder(gui)
         self.ui_joints = panel.joints_folder(gui)
-        self._syncing_sliders = False
         self.ui_result = panel.result_folder(gui)
         self.ui_setup = panel.setup_folder(gui, list(self.specs), initial.label, self._settings)
         self.ui_target = panel.target_folder(gui)
@@ -269,7 +273,7 @@ class Session:
             lesson = self.lesson
             if lesson is None:
                 return False
-            if self._reverting == name:
+            if self._writing == name:
                 return True  # the field showing the kept value again, not a user's edit
             was_compare = lesson.settings.compare
             change = lesson.change(name, value)
@@ -681,7 +685,6 @@ class Session:
                     layers.tip_path.visible = False
                 scene.reach.visible = False
                 return
-            home = scene.robot.chain.offsets[0]
             pairs = [(scene.main, methods[0])] + ([(scene.other, methods[1])] if comparing else [])
             stepping = d.step < d.last_step
             for layers, m in pairs:
@@ -699,7 +702,7 @@ class Session:
                 else:
                     none = np.zeros(0, dtype=np.intp)
                     layers.ghosts.draw(view, none, none, k if stepping else None)
-                layers.step.draw(view, k, _translation(home))
+                layers.step.draw(view, k, lesson.home)
                 upto = np.flatnonzero(view.attached[: k + 1] & (view.stage[: k + 1] != "restart"))
                 same = upto[view.attempt[upto] == view.attempt[k]]
                 layers.draw_tip_path(view.points[same, -1])
@@ -737,7 +740,7 @@ class Session:
         joints.use_target.on_click(lambda _e: self._use_taught("target"))
 
     def _on_teach_slider(self, _event: object) -> None:
-        if self._syncing_sliders:
+        if self._writing == "teach":
             return  # the server showing the arm's angles
         with self.lock:
             lesson = self.lesson
@@ -765,14 +768,8 @@ class Session:
 
     def _show_sliders(self, q: np.ndarray) -> None:
         """The teach sliders show ``q`` (their callbacks know it is the server's write)."""
-        self._syncing_sliders = True
-        try:
-            for slider, a in zip(self.ui_joints.sliders, np.degrees(q)):
-                value = round(float(a), 1)
-                if slider.value != value:
-                    slider.value = value
-        finally:
-            self._syncing_sliders = False
+        for slider, a in zip(self.ui_joints.sliders, np.degrees(q)):
+            self._write("teach", slider, round(float(a), 1))
 
     # ----------------------------------------------------------------------- helpers
 
@@ -806,14 +803,17 @@ class Session:
     def _show_setting(self, name: str, value: object) -> None:
         """Write ``value`` into setting ``name``'s widget; its callback (which fires at once,
         in this thread) knows it is the server's write, not a user's edit."""
-        handle = self._widgets[name]
+        self._write(name, self._widgets[name], value)
+
+    def _write(self, name: str, handle: object, value: object) -> None:
+        """``handle.value = value``, marked as the server's write of widget ``name``."""
         if handle.value == value:
             return
-        self._reverting = name
+        self._writing = name
         try:
             handle.value = value
         finally:
-            self._reverting = None
+            self._writing = None
 
     def _compare_offset(self, robot: Robot) -> np.ndarray:
         view = np.array([0.56, -0.66, 0.0])
@@ -844,9 +844,7 @@ class Session:
         camera.look_at = tuple(look_at)
 
 
-def _worker(session: Session):
-    from .worker import LatestWorker
-
+def _worker(session: Session) -> LatestWorker:
     return LatestWorker(
         {
             "robot": session._load,
@@ -857,12 +855,6 @@ def _worker(session: Session):
         },
         name=f"dqfabrik-session-{id(session):x}",
     )
-
-
-def _translation(dq8: np.ndarray) -> np.ndarray:
-    from dqfabrik import dq
-
-    return dq.translation(dq8)
 
 
 def _inverse(labels: dict[str, str]) -> dict[str, str]:
@@ -896,8 +888,6 @@ def _status(d: Display) -> str:
 
 
 def _circle_solve(chain, position: np.ndarray, method: str, q0: np.ndarray, settings: Settings):
-    import dqfabrik
-
     kw = settings.solve_kwargs()
     kw["orientation"] = False
     return dqfabrik.solve(chain, position, method=method, q0=q0, trace=True, **kw)

@@ -18,6 +18,7 @@ from dqfabrik import dq
 
 __all__ = [
     "METHODS",
+    "css",
     "METHOD_COLORS",
     "METHOD_LABELS",
     "STAGE_COLORS",
@@ -46,6 +47,14 @@ STAGE_COLORS = {
 FOLDED_SUFFIX = "-pose"
 """FABRIK's folded passes (target frame carried along, beyond the paper) are named
 ``forward-pose`` and ``backward-pose``; they draw and read like ``forward`` and ``backward``."""
+
+
+def css(rgb: tuple[int, int, int], alpha: float | None = None) -> str:
+    """A colour of :data:`METHOD_COLORS` or :data:`STAGE_COLORS` for the page: ``#rrggbb``, or
+    ``rgba(...)`` with ``alpha``."""
+    if alpha is None:
+        return "#{:02x}{:02x}{:02x}".format(*rgb)
+    return f"rgba({rgb[0]}, {rgb[1]}, {rgb[2]}, {alpha})"
 
 
 STAGE_TITLES = {
