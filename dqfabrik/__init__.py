@@ -6,18 +6,25 @@
 """
 
 from . import dq, robots
-from ._fast import warmup
 from .chain import Chain
 from .errors import DQFabrikError
+from .kernel import compile_status, warmup
+from .options import DEFAULT, PAPER, Method, Options, Stage
 from .result import BatchResult, IKResult, Trace
 from .solver import solve, solve_batch
 
 __all__ = [
+    "DEFAULT",
+    "PAPER",
     "BatchResult",
     "Chain",
     "DQFabrikError",
     "IKResult",
+    "Method",
+    "Options",
+    "Stage",
     "Trace",
+    "compile_status",
     "dq",
     "robots",
     "solve",

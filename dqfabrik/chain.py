@@ -17,6 +17,7 @@ import numpy as np
 
 from . import dq
 from .errors import DQFabrikError
+from .urdf import chain_fields
 
 __all__ = ["Chain"]
 
@@ -122,9 +123,7 @@ class Chain:
         longest path of revolute/continuous joints (see :mod:`dqfabrik.urdf`). Raises
         :class:`DQFabrikError` naming the file, joint or link when the chain cannot be built.
         """
-        from .urdf import chain_from_urdf
-
-        return chain_from_urdf(urdf, base_link=base_link, tip_link=tip_link)
+        return cls(**chain_fields(urdf, base_link=base_link, tip_link=tip_link))
 
     # ----------------------------------------------------------------------------- geometry
 

@@ -100,6 +100,8 @@ class IKResult:
         limited: ``(dof,)`` bool, joints that ended on a limit.
         trace: every step of every attempt, from the start to the last iteration (its
             ``answer`` row holds the answer), or ``None``.
+        compiled: whether the compiled kernel answered (else the same code as plain Python,
+            with the same answer).
     """
 
     q: np.ndarray
@@ -110,6 +112,7 @@ class IKResult:
     attempts: int
     limited: np.ndarray
     trace: Trace | None = field(default=None, repr=False)
+    compiled: bool = False
 
 
 @dataclass(frozen=True)
@@ -123,6 +126,7 @@ class BatchResult:
     orientation_error: np.ndarray
     attempts: np.ndarray
     limited: np.ndarray
+    compiled: bool = False
 
     def __len__(self) -> int:
         return int(self.q.shape[0])
@@ -136,4 +140,5 @@ class BatchResult:
             orientation_error=float(self.orientation_error[i]),
             attempts=int(self.attempts[i]),
             limited=self.limited[i],
+            compiled=self.compiled,
         )

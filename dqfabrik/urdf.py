@@ -29,10 +29,9 @@ from xml.etree import ElementTree
 import numpy as np
 
 from . import dq
-from .chain import Chain
 from .errors import DQFabrikError
 
-__all__ = ["chain_from_urdf", "check_tree", "load_urdf"]
+__all__ = ["chain_fields", "check_tree", "load_urdf"]
 
 _MOVING = ("revolute", "continuous")
 _UNSUPPORTED = ("prismatic", "planar", "floating")
@@ -367,13 +366,14 @@ def _zero_motion(joint: object) -> np.ndarray:
     return dq.from_rotation(dq.from_axis_angle(axis, value))
 
 
-def chain_from_urdf(
+def chain_fields(
     urdf: str | Path | object,
     *,
     base_link: str | None = None,
     tip_link: str | None = None,
-) -> Chain:
-    """Build the :class:`Chain` from ``base_link`` to ``tip_link`` of a URDF (path or yourdfpy)."""
+) -> dict[str, object]:
+    """The fields of the :class:`~dqfabrik.chain.Chain` from ``base_link`` to ``tip_link`` of a
+    URDF (path or yourdfpy), as keyword arguments (``Chain.from_urdf`` builds it)."""
     if isinstance(urdf, (str, Path)):
         source = str(urdf)
         urdf = load_urdf(urdf)
@@ -440,7 +440,7 @@ def chain_from_urdf(
     offsets.append(pending)
 
     link_names, link_parents, link_offsets = _attached_links(tree, base_link, chain_joint_index)
-    return Chain(
+    return dict(
         axes=np.array(axes),
         offsets=np.array(offsets),
         lower=np.array(lower),

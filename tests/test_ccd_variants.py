@@ -6,18 +6,9 @@ import numpy as np
 import pytest
 
 import dqfabrik
-from dqfabrik import DQFabrikError, _fast
-from dqfabrik._context import wrist_joints
+from dqfabrik import DQFabrikError
+from dqfabrik.kernel.tables import wrist_joints
 from tests.helpers import ReferenceFK, joint_samples
-
-
-@pytest.fixture(autouse=True)
-def numpy_path():
-    """These tests compare numpy-only modes with the default path bit for bit: keep the
-    default on the numpy path too (tests/test_jit.py checks the compiled path against it)."""
-    with _fast.numpy_only():
-        yield
-
 
 MM = 1e-3
 DEG = np.radians(1.0)

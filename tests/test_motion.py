@@ -8,19 +8,10 @@ import numpy as np
 import pytest
 
 import dqfabrik
-from dqfabrik import DQFabrikError, _fast, cli
+from dqfabrik import DQFabrikError, cli
 from dqfabrik.bench import plots
 from dqfabrik.motion import iteration_configurations, motion, summarize_motions
 from tests.helpers import DATA, ReferenceFK, joint_samples
-
-
-@pytest.fixture(autouse=True)
-def numpy_path():
-    """These tests compare numpy-only modes with the default path bit for bit: keep the
-    default on the numpy path too (tests/test_jit.py checks the compiled path against it)."""
-    with _fast.numpy_only():
-        yield
-
 
 HAS_MATPLOTLIB = plots.matplotlib_missing() is None
 

@@ -7,18 +7,8 @@ import numpy as np
 import pytest
 
 import dqfabrik
-from dqfabrik import DQFabrikError, _fast, dq
+from dqfabrik import DQFabrikError, dq
 from tests.helpers import ReferenceFK, joint_samples
-
-
-@pytest.fixture(autouse=True)
-def numpy_path():
-    """These tests check the numpy path, the reference; tests/test_jit.py checks the compiled
-    path against it target by target (and against yourdfpy). Pinning the path keeps results
-    that are compared bit for bit from mixing paths when a background compile finishes."""
-    with _fast.numpy_only():
-        yield
-
 
 ARMS = ["planar3", "puma560", "kuka_kr_z5", "kuka_kr_y5", "ur5", "iiwa7"]
 FULL_POSE_ARMS = ["puma560", "kuka_kr_z5", "kuka_kr_y5", "ur5", "iiwa7"]
@@ -176,41 +166,44 @@ def test_forward_stage_hangs_the_chain_from_the_target():
 
 
 def test_no_trigonometry_inside_the_iterations(monkeypatch):
-    """FABRIK, CCD and refine iterations call no trigonometric function (the paper's claim)."""
-    import dqfabrik.ccd as ccd_mod
-    import dqfabrik.fabrik as fabrik_mod
-    import dqfabrik.refine as refine_mod
-    import dqfabrik.solver as solver_mod
+    """FABRIK, CCD and refine iterations call no trigonometric function (the paper's claim):
+    the plain-Python kernel runs them with every trigonometric function of ``math`` removed
+    from the kernel's modules (the start pose and the reported angles may use them)."""
+    import math
+    import types
 
-    def forbidden(*args, **kwargs):
-        raise AssertionError("trigonometric call inside an iteration")
+    from dqfabrik.kernel import algebra, ccd, driver, fabrik, joints, refine, trace
+
+    modules = (algebra, ccd, fabrik, joints, refine, trace)
+    trig = ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "hypot")
+    no_trig = types.SimpleNamespace(
+        **{k: getattr(math, k) for k in dir(math) if not k.startswith("_") and k not in trig}
+    )
 
     def guard(fn):
-        def wrapped(*args, **kwargs):
+        def wrapped(*args):
             with monkeypatch.context() as m:
-                for name in (
-                    "sin",
-                    "cos",
-                    "tan",
-                    "arcsin",
-                    "arccos",
-                    "arctan",
-                    "arctan2",
-                    "angle",
-                    "exp",
-                ):
-                    m.setattr(np, name, forbidden)
-                return fn(*args, **kwargs)
+                for mod in modules:
+                    if hasattr(mod, "math"):
+                        m.setattr(mod, "math", no_trig)
+                return fn(*args)
 
         return wrapped
 
-    monkeypatch.setattr(solver_mod, "fabrik_iteration", guard(fabrik_mod.fabrik_iteration))
-    monkeypatch.setattr(solver_mod, "ccd_iteration", guard(ccd_mod.ccd_iteration))
-    monkeypatch.setattr(solver_mod, "dls_step", guard(refine_mod.dls_step))
+    calls = {}
+    for name in ("fabrik_iteration", "ccd_sweep", "refine_step"):
+        inner = guard(getattr(driver, name))
+
+        def counted(*args, _inner=inner, _name=name):
+            calls[_name] = calls.get(_name, 0) + 1
+            return _inner(*args)
+
+        monkeypatch.setattr(driver, name, counted)
     chain, T = fk_targets("iiwa7", 3, seed=8)
     for kw in ({}, {"method": "ccd"}, {"fold_orientation": False}):
-        res = dqfabrik.solve_batch(chain, T, **kw)
+        res = dqfabrik.solve_batch(chain, T, compiled=False, **kw)
         assert res.iterations.sum() > 0
+    assert set(calls) == {"fabrik_iteration", "ccd_sweep", "refine_step"}
 
 
 @pytest.mark.parametrize("method", ["fabrik", "ccd"])
@@ -325,20 +318,13 @@ def test_restarts_are_seeded():
 def test_joints_grouped_by_direction_of_rotation_as_the_paper_does(name):
     """PUMA and KUKA: joint 1 alone (z), joints 2 and 3 together (y), the wrist on its own;
     the paper's method positions with joints 1-3 in two groups and orients with 4-6."""
-    from dqfabrik._context import Context, axis_groups
+    from dqfabrik.kernel.tables import axis_groups, tables_for, wrist_joints
 
     chain = dqfabrik.robots.load(name)
     assert axis_groups(chain) == [[0], [1, 2], [3], [4], [5]]
-    ctx = Context.make(
-        chain,
-        orientation=True,
-        limits=True,
-        fold_orientation=False,
-        refine=False,
-        tol=1e-3,
-        orientation_tol=1e-3,
-    )
-    assert ctx.passes == ((0,), (1, 2)) and ctx.wrist == (3, 4, 5)
+    tb = tables_for(chain, limits=True, paper_passes=True)
+    passes = [list(p[1 : 1 + p[0]]) for p in tb.passes]
+    assert passes == [[0], [1, 2]] and wrist_joints(chain) == [3, 4, 5]
     assert axis_groups(dqfabrik.robots.load("planar3")) == [[0, 1, 2]]
 
 

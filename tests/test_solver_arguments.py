@@ -38,7 +38,7 @@ def chain():
         ({"method": ["fabrik"]}, r"method must be one of"),
         ({"limits": "no"}, r"limits must be True or False, got 'no'"),
         ({"refine": None}, r"refine must be True or False"),
-        ({"trace": 2}, r"trace must be True or False"),
+        ({"trace": 2}, r"trace must be True, False, .stage. or .joint., got 2"),
         ({"q0": np.zeros(6) + 0j}, r"q0 must be an array of real numbers"),
     ],
 )

@@ -6,18 +6,9 @@ import numpy as np
 import pytest
 
 import dqfabrik
-from dqfabrik import DQFabrikError, _fast, dq
-from dqfabrik._context import wrist_joints
+from dqfabrik import DQFabrikError, dq
+from dqfabrik.kernel.tables import wrist_joints
 from tests.helpers import joint_samples
-
-
-@pytest.fixture(autouse=True)
-def numpy_path():
-    """These tests compare numpy-only modes with the default path bit for bit: keep the
-    default on the numpy path too (tests/test_jit.py checks the compiled path against it)."""
-    with _fast.numpy_only():
-        yield
-
 
 SETTINGS = {
     "default": {},
@@ -117,7 +108,7 @@ def test_one_row_per_joint_in_stage_order(name, kind, method):
                 want = sorted(part, reverse=s.startswith("forward"))
                 assert part == want and len(part) >= 1
         elif s == "orientation":
-            assert js == wrist_joints(chain).tolist()
+            assert js == wrist_joints(chain)
         else:
             raise AssertionError(f"unexpected stage {s}")
     # every joint turns at least once per iteration in the position passes (no joint skipped)

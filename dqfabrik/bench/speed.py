@@ -1,4 +1,4 @@
-"""``dqfabrik bench speed``: what one ``solve()`` costs, compiled and numpy, beside peers.
+"""``dqfabrik bench speed``: what one ``solve()`` costs, compiled and as plain Python, beside peers.
 
 ur5 (by default), FK targets from the default start (:func:`~dqfabrik.bench.targets.arm_targets`),
 every solver called through its public function, interleaved target by target in one process
@@ -6,14 +6,17 @@ every solver called through its public function, interleaved target by target in
 Success is judged by yourdfpy's forward kinematics of the returned joints (1 mm, and 1 degree
 for full pose) with every joint inside the limits. Rows:
 
-* FABRIK and CCD, position and full pose, on the compiled path (numba kernels) and on the
-  numpy path (the reference), and ikpy (the bench extra) on the same targets;
+* FABRIK and CCD, position and full pose, with the compiled kernel and with the same kernel
+  run as plain Python (what answers while the compile runs), and ikpy (the bench extra) on
+  the same targets;
+* the options that once ran only on a slow path, compiled, beside the default call on the
+  same targets: ``trace="joint"`` and base-first CCD;
 * a drag: warm-started moves along a smooth joint path with ``trace=True``, the visualiser's
   call;
-* ``solve_batch`` over ``batch`` targets (position), compiled and numpy: throughput, success
+* ``solve_batch`` over ``batch`` targets (position), compiled and plain: throughput, success
   and mean iterations beside ``solve()`` on the same targets;
 * compile time in fresh processes: with an empty numba cache, and again with the cache warm
-  (import, warm-up and a first solve).
+  (import, a first traced solve meanwhile, and when the compiled kernel is ready).
 
 TRAC-IK (pytracik) and Robotics Toolbox are reported as skipped when they are not installed (no
 adapter for them is written yet). The machine is named with its load average: on a shared
@@ -33,7 +36,7 @@ import time
 
 import numpy as np
 
-from .. import _fast, robots
+from .. import kernel, robots
 from ..solver import solve, solve_batch
 from .peers import IkpySolver, ikpy_missing
 from .report import format_table, machine_info, machine_line
@@ -62,21 +65,22 @@ def _stats(seconds: list[float], iterations: list[int], success: np.ndarray) -> 
 
 def _compile_times(timeout: float = 900.0) -> dict:
     """In a fresh process with an empty numba cache, then again with that cache warm: the
-    import, the first solve (answered by numpy while the kernels compile in the background),
-    and how long after that first call the compiled path is ready."""
+    import, the first solve (a traced full pose, the visualiser's call, answered as plain
+    Python while the kernel compiles in the background), and how long after that first call
+    the compiled kernel is ready."""
     code = textwrap.dedent(
         """
         import time
         t0 = time.perf_counter()
         import numpy as np
         import dqfabrik
-        from dqfabrik import _fast
         t1 = time.perf_counter()
         chain = dqfabrik.robots.load("ur5")
+        target = chain.fk(chain.default_q() + 0.4)
         t2 = time.perf_counter()
-        dqfabrik.solve(chain, np.array([0.3, 0.2, 0.4]))
+        res = dqfabrik.solve(chain, target, trace=True)
         t3 = time.perf_counter()
-        path = _fast.last_path
+        path = "compiled" if res.compiled else "plain"
         ok = dqfabrik.warmup()
         t4 = time.perf_counter()
         print(ok, path, t1 - t0, t3 - t2, t4 - t2)
@@ -149,16 +153,16 @@ def run_speed(
         "skipped": [],
     }
     t_c = time.perf_counter()
-    compiled = _fast.warmup()
+    compiled = kernel.warmup()
     data["in_process_warmup_s"] = round(time.perf_counter() - t_c, 3)
     if not compiled:
-        data["skipped"].append(f"compiled path unavailable ({_fast.status()})")
+        data["skipped"].append(f"compiled kernel unavailable ({kernel.compile_status()})")
 
     solvers: list[tuple[str, str, object]] = []
     for method in ("fabrik", "ccd"):
         if compiled:
             solvers.append((method, "compiled", None))
-        solvers.append((method, "numpy", None))
+        solvers.append((method, "plain", None))
     ik = None
     if peers:
         missing = ikpy_missing()
@@ -187,11 +191,7 @@ def run_speed(
                     seconds[i].append(sec)
                     continue
                 t = time.perf_counter()
-                if path == "numpy":
-                    with _fast.numpy_only():
-                        res = solve(chain, targets[k], method=method, seed=k)
-                else:
-                    res = solve(chain, targets[k], method=method, seed=k)
+                res = solve(chain, targets[k], method=method, seed=k, compiled=path == "compiled")
                 seconds[i].append(time.perf_counter() - t)
                 iters[i].append(res.iterations)
                 qs[i][k] = res.q
@@ -206,7 +206,7 @@ def run_speed(
                 alone = []
                 for k in range(n):
                     t = time.perf_counter()
-                    solve(chain, targets[k], method=method, seed=k)
+                    solve(chain, targets[k], method=method, seed=k, compiled=True)
                     alone.append(time.perf_counter() - t)
                 row["back_to_back_median_ms"] = round(1e3 * float(np.median(alone)), 4)
                 row["back_to_back_p90_ms"] = round(1e3 * float(np.percentile(alone, 90)), 4)
@@ -214,20 +214,22 @@ def run_speed(
         if progress:
             print(f"speed {kind}: done", file=sys.stderr, flush=True)
 
+    if compiled:
+        data["rows"].extend(_option_rows(chain, fk, tg, n))
+        if progress:
+            print("speed options: done", file=sys.stderr, flush=True)
+
     # A drag: warm-started moves with trace=True, as the visualiser solves.
     path_q = _drag_path(chain, n, seed)
     poses = chain.fk(path_q)
-    for path in (["compiled"] if compiled else []) + ["numpy"]:
+    for path in (["compiled"] if compiled else []) + ["plain"]:
         for method in ("fabrik", "ccd"):
             q_prev = path_q[0]
             sec, its, qs = [], [], np.zeros((n, chain.dof))
             for k in range(n):
                 t = time.perf_counter()
-                if path == "numpy":
-                    with _fast.numpy_only():
-                        res = solve(chain, poses[k], method=method, q0=q_prev, trace=True)
-                else:
-                    res = solve(chain, poses[k], method=method, q0=q_prev, trace=True)
+                res = solve(chain, poses[k], method=method, q0=q_prev, trace=True,
+                            compiled=path == "compiled")  # fmt: skip
                 sec.append(time.perf_counter() - t)
                 its.append(res.iterations)
                 qs[k] = res.q
@@ -243,19 +245,18 @@ def run_speed(
         bt = arm_targets(chain, batch, seed + 1).positions
         bcheck = {}
         threads = _threads()
-        paths = [("numpy", None)]
+        paths = [("plain", None)]
         if compiled:
             paths = [("compiled", threads), ("compiled", 1)] + paths
         for path, n_threads in paths:
             walls = []
-            for _ in range(5):
+            for _ in range(5 if path == "compiled" else 1):
                 t = time.perf_counter()
-                if path == "numpy":
-                    with _fast.numpy_only():
-                        res = solve_batch(chain, bt)
+                if path == "plain":
+                    res = solve_batch(chain, bt, compiled=False)
                 else:
                     with _num_threads(n_threads):
-                        res = solve_batch(chain, bt)
+                        res = solve_batch(chain, bt, compiled=True)
                 walls.append(time.perf_counter() - t)
             check = fk.check(res.q, bt, tol=POSITION_TOL)
             bcheck[path] = res
@@ -274,7 +275,7 @@ def run_speed(
                 }
             )
         if compiled:
-            one = [solve(chain, t) for t in bt]
+            one = [solve(chain, t, compiled=True) for t in bt]
             same = all(
                 r.iterations == bcheck["compiled"].iterations[i]
                 and r.attempts == bcheck["compiled"].attempts[i]
@@ -295,17 +296,55 @@ def run_speed(
 
 
 def _speedups(data: dict) -> None:
-    """Each compiled row's median speed-up over ikpy (same targets) and over numpy."""
+    """Each compiled row's median speed-up over ikpy (same targets) and over plain Python;
+    each plain row's over ikpy too."""
     by = {(r["solver"], r["path"], r["targets"]): r for r in data["rows"]}
     for r in data["rows"]:
-        if r["path"] != "compiled" or "median_ms" not in r:
+        if r["path"] not in ("compiled", "plain") or "median_ms" not in r:
             continue
-        ref = by.get((r["solver"], "numpy", r["targets"]))
-        if ref:
-            r["speedup_vs_numpy"] = round(ref["median_ms"] / r["median_ms"], 1)
+        ref = by.get((r["solver"], "plain", r["targets"]))
+        if ref and r["path"] == "compiled":
+            r["speedup_vs_plain"] = round(ref["median_ms"] / r["median_ms"], 1)
         peer = next((p for k, p in by.items() if k[0] == "ikpy" and k[2] == r["targets"]), None)
         if peer:
             r["speedup_vs_ikpy"] = round(peer["median_ms"] / r["median_ms"], 1)
+
+
+OPTION_ROWS = (
+    ("fabrik", {}),
+    ("fabrik", {"trace": True}),
+    ("fabrik", {"trace": "joint"}),
+    ("ccd", {}),
+    ("ccd", {"ccd_order": "base-first"}),
+    ("ccd", {"ccd_aim": "classic"}),
+)
+"""The option rows: each method's default call, then the options beside it."""
+
+
+def _option_rows(chain, fk, tg, n: int) -> list[dict]:
+    """Compiled full-pose solves with the options of :data:`OPTION_ROWS`, interleaved target by
+    target; each row's median over its method's default call (``x default``)."""
+    sec = [[] for _ in OPTION_ROWS]
+    its = [[] for _ in OPTION_ROWS]
+    qs = [np.zeros((n, chain.dof)) for _ in OPTION_ROWS]
+    for k in range(n):
+        for i in np.roll(np.arange(len(OPTION_ROWS)), k):
+            method, kw = OPTION_ROWS[i]
+            t = time.perf_counter()
+            res = solve(chain, tg.poses[k], method=method, seed=k, compiled=True, **kw)
+            sec[i].append(time.perf_counter() - t)
+            its[i].append(res.iterations)
+            qs[i][k] = res.q
+    rows = []
+    for i, (method, kw) in enumerate(OPTION_ROWS):
+        check = fk.check(qs[i], tg.poses, tol=POSITION_TOL, orientation_tol=ORIENTATION_TOL)
+        label = ", ".join(f"{k}={v!r}" for k, v in kw.items()) or "default call"
+        row = {"solver": method, "path": "compiled", "targets": f"pose, {label}"}
+        row |= _stats(sec[i], its[i], check.success)
+        base = next(j for j, (m, o) in enumerate(OPTION_ROWS) if m == method and not o)
+        row["x_default"] = round(float(np.median(sec[i]) / np.median(sec[base])), 2)
+        rows.append(row)
+    return rows
 
 
 def _threads() -> int:
@@ -363,6 +402,7 @@ def format_speed(data: dict) -> str:
                 "-" if r["mean_iterations"] is None else f"{r['mean_iterations']:.1f}",
                 "-" if r["us_per_iteration"] is None else f"{r['us_per_iteration']:.1f}",
                 r.get("speedup_vs_ikpy", "-"),
+                r.get("x_default", "-"),
                 _alone(r),
             ]
         )
@@ -371,7 +411,7 @@ def format_speed(data: dict) -> str:
         "(drag: warm-started, trace=True); success by yourdfpy (1 mm; pose also 1 deg)"
     )
     header = ["solver / targets", "path", "success", "median ms", "p90 ms", "mean it",
-              "us/it", "x ikpy", "back to back"]  # fmt: skip
+              "us/it", "x ikpy", "x default", "back to back"]  # fmt: skip
     out = [format_table(header, rows, title)]
     batch = [
         [r["targets"], r["path"], r["threads"], f"{100 * r['success_rate']:.1f}%",
@@ -390,8 +430,10 @@ def format_speed(data: dict) -> str:
                 f"{data['batch_solve_one_by_one_mean_iterations']}"
             )
     out.append(
-        "median/p90: solvers interleaved target by target; back to back: the compiled path's "
-        "median/p90 ms over the same targets called in a row (warm caches)"
+        "median/p90: solvers interleaved target by target; plain: the same kernel run as plain "
+        "Python (it answers while the compile runs); x ikpy: ikpy's median over this row's; "
+        "x default: this row's median over its method's default call (option rows); back to "
+        "back: the compiled median/p90 ms over the same targets called in a row (warm caches)"
     )
     comp = data.get("compile")
     if comp:

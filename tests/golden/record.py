@@ -1,4 +1,4 @@
-"""Record the golden snapshot of the solver's answers: ``python -m tests.golden.record``.
+"""How the golden snapshot of the solver's answers was recorded (``snapshot.npz``).
 
 It was recorded once from the numpy reference solver (``dqfabrik/fabrik.py``, ``ccd.py``,
 ``refine.py``: deleted after this snapshot when the solver became one implementation, see
@@ -10,6 +10,9 @@ marks it, and the test allows today's solver to differ there.
 What is recorded, per case (robot, method, position or pose, paper or default settings, and the
 CCD variants): the targets (FK of seeded random joint vectors inside the limits), the start,
 and per target the iterations, attempts, convergence and final errors.
+
+It imports the deleted reference, so it runs only at the commit that recorded it:
+``git worktree add /tmp/ref d25cd91 && cd /tmp/ref && python -m tests.golden.record``.
 """
 
 from __future__ import annotations
@@ -34,11 +37,29 @@ def cases() -> list[dict]:
         for kind in ("position", "pose"):
             for method in ("fabrik", "ccd"):
                 for name, settings in (("paper", PAPER), ("default", DEFAULT)):
-                    out.append(dict(robot=robot, kind=kind, method=method, settings=name,
-                                    ccd_order="tip-first", ccd_aim="least-squares", **settings))
+                    out.append(
+                        dict(
+                            robot=robot,
+                            kind=kind,
+                            method=method,
+                            settings=name,
+                            ccd_order="tip-first",
+                            ccd_aim="least-squares",
+                            **settings,
+                        )
+                    )
             for order, aim in (("base-first", "least-squares"), ("tip-first", "classic")):
-                out.append(dict(robot=robot, kind=kind, method="ccd", settings="paper",
-                                ccd_order=order, ccd_aim=aim, **PAPER))
+                out.append(
+                    dict(
+                        robot=robot,
+                        kind=kind,
+                        method="ccd",
+                        settings="paper",
+                        ccd_order=order,
+                        ccd_aim=aim,
+                        **PAPER,
+                    )
+                )
     return out  # fmt: skip
 
 
