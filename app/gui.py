@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
+from dqfabrik.options import Stage
+
 from .lesson import Settings
 from .plot import AUX_CLASS, Y_RANGE
 from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS, STAGE_COLORS, STAGE_TITLES, css
@@ -60,8 +62,7 @@ def _swatch(rgb: tuple[int, int, int], text: str, shape: str = "border-radius:2p
 def colour_key() -> str:
     """HTML: what the colours in the scene and the plot mean."""
     stages = "".join(
-        _swatch(STAGE_COLORS[s], STAGE_TITLES[s])
-        for s in ("forward", "backward", "orientation", "sweep", "refine", "restart")
+        _swatch(STAGE_COLORS[s], STAGE_TITLES[s]) for s in STAGE_COLORS if s != Stage.START.value
     )
     methods = "".join(_swatch(METHOD_COLORS[m], METHOD_LABELS[m]) for m in METHODS)
     marks = _swatch((255, 200, 0), "joint that turned most", "border-radius:50%") + _swatch(

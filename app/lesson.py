@@ -33,6 +33,7 @@ import numpy as np
 
 import dqfabrik
 from dqfabrik import dq
+from dqfabrik.options import DEFAULT, FIELDS, PAPER, CcdOrder, Options, Stage
 
 from .plot import PlotData, build_plot
 from .poses import checked_pose
@@ -46,7 +47,7 @@ START_CHOICES = ("arm", "initial")
 GRANULARITIES = ("iteration", "stage", "joint")
 """What one step of the slider is: a whole iteration, a stage (FABRIK's forward, backward,
 orientation; a CCD sweep; a refine step), or a single joint's turn (``trace="joint"``)."""
-CCD_ORDERS = ("tip-first", "base-first")
+CCD_ORDERS = tuple(o.value for o in CcdOrder)
 
 
 @dataclass(frozen=True)
@@ -76,36 +77,59 @@ class Settings:
         """The methods to run, FABRIK first when comparing."""
         return METHODS if self.compare else (self.method,)
 
-    def solve_kwargs(self) -> dict[str, Any]:
-        """Keyword arguments for :func:`dqfabrik.solve` (all but method, q0 and trace)."""
-        return dict(
+    def options(self) -> Options:
+        """The solver options: the paper's method (:data:`dqfabrik.PAPER`), or beyond the paper
+        the library's default (:data:`dqfabrik.DEFAULT`), with this lesson's method,
+        tolerances, budget, limits, orientation and CCD order."""
+        return (DEFAULT if self.beyond else PAPER).replace(
+            method=self.method,
             orientation=self.orientation,
             limits=self.limits,
             tol=self.tol,
             orientation_tol=self.orientation_tol,
             max_iter=int(self.max_iter),
-            refine=self.beyond,
-            fold_orientation=self.beyond,
             ccd_order=self.ccd_order,
         )
 
+    def solve_kwargs(self) -> dict[str, Any]:
+        """:meth:`options` as keyword arguments of :func:`dqfabrik.solve` (without method and
+        seed, which each call sets)."""
+        kw = self.options().to_dict()
+        del kw["method"], kw["seed"]
+        return kw
 
-# Each field the panel can change: (kind, low, high, unit, to SI, from SI). Numbers are
-# range-checked here, on the server, whatever the page sent.
-_NUMBERS = {
-    "tol_mm": ("tol", 1e-3, 100.0, "mm", 1e-3),
-    "orientation_tol_deg": ("orientation_tol", 1e-3, 90.0, "°", math.pi / 180.0),
-    "max_iter": ("max_iter", 1, 2000, "iterations", None),
-}
+
+def default_differences() -> str:
+    """What the app's defaults change from the library's preset of the same method, as a
+    sentence for the panel (empty if nothing)."""
+    mine = Settings().options()
+    parts = []
+    for name, (app_value, lib_value) in mine.differences(PAPER).items():
+        field = FIELDS.get(name)
+        if field is None:
+            parts.append(f"{name} {app_value} (library {lib_value})")
+            continue
+        unit = f" {field.unit}" if field.unit and field.unit != "iterations" else ""
+        parts.append(
+            f"{field.label.lower()} {field.shown(app_value):.4g}{unit} "
+            f"(library {field.shown(lib_value):.4g}{unit})"
+        )
+    if not parts:
+        return ""
+    return "The app's defaults differ from `dqfabrik.PAPER`: " + ", ".join(parts) + "."
+
+
+# The panel's number fields and the options they show (units and ranges: dqfabrik.options
+# FIELDS). Numbers are range-checked here, on the server, whatever the page sent.
+_NUMBERS = {"tol_mm": "tol", "orientation_tol_deg": "orientation_tol", "max_iter": "max_iter"}
 _FLAGS = ("compare", "limits", "orientation", "beyond")
 
 
 def display_value(settings: Settings, name: str) -> Any:
     """The value of panel field ``name`` in the panel's units."""
     if name in _NUMBERS:
-        attr, _, _, _, scale = _NUMBERS[name]
-        value = getattr(settings, attr)
-        return value if scale is None else value / scale
+        attr = _NUMBERS[name]
+        return FIELDS[attr].shown(getattr(settings, attr))
     return getattr(settings, name)
 
 
@@ -144,16 +168,16 @@ class Solved:
 def run_job(chain: dqfabrik.Chain, job: Job) -> dict[str, Solved]:
     """Solve ``job`` on ``chain`` (pure: no lesson state is touched)."""
     methods = job.settings.methods() if job.kind == "lesson" else (job.settings.methods()[0],)
-    kwargs = job.settings.solve_kwargs()
+    options = job.settings.options()
     if job.kind == "follow":
         # Following a drag is the arm keeping up with the hand, not the lesson: it uses the
         # quickest settings (refine and folded passes on); the release shows the chosen method.
-        kwargs.update(refine=True, fold_orientation=True)
+        options = options.replace(refine=True, fold_orientation=True)
     out = {}
     for method in methods:
         t0 = time.perf_counter()
         res = dqfabrik.solve(
-            chain, job.target, method=method, q0=job.q0, trace=_trace_mode(job), **kwargs
+            chain, job.target, options, method=method, q0=job.q0, trace=_trace_mode(job)
         )
         out[method] = Solved(method, res, job.q0, (time.perf_counter() - t0) * 1e3)
     return out
@@ -353,18 +377,14 @@ class Lesson:
 
     def _changed(self, name: str, value: Any) -> Settings:
         if name in _NUMBERS:
-            attr, lo, hi, unit, scale = _NUMBERS[name]
+            attr = _NUMBERS[name]
+            if isinstance(value, bool | np.bool_):
+                raise ValueError(f"{value!r} is not a number")
             try:
                 number = float(value)
-            except (TypeError, ValueError):
+            except (TypeError, ValueError, OverflowError):
                 raise ValueError(f"{value!r} is not a number") from None
-            if not math.isfinite(number) or not lo <= number <= hi:
-                raise ValueError(f"must lie between {lo:g} and {hi:g} {unit}")
-            if scale is None:
-                if number != int(number):
-                    raise ValueError("must be a whole number")
-                return replace(self.settings, **{attr: int(number)})
-            return replace(self.settings, **{attr: number * scale})
+            return replace(self.settings, **{attr: FIELDS[attr].si(number)})
         if name == "method":
             if value not in METHODS:
                 raise ValueError(f"must be one of {', '.join(METHODS)}")
@@ -453,7 +473,7 @@ class Lesson:
         if self.settings.granularity == "iteration":
             # The last configuration of each iteration, and each restart (which begins the
             # next attempt) as a step of its own.
-            restart = view.stage == "restart"
+            restart = view.stage == Stage.RESTART.value
             config = np.flatnonzero(view.attached & ~restart)
             its = view.iteration[config]
             ends = config[np.append(its[1:] != its[:-1], True)]

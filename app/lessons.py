@@ -19,6 +19,7 @@ from dataclasses import asdict, fields
 import numpy as np
 
 import dqfabrik
+from dqfabrik.options import FIELDS
 
 from .lesson import CCD_ORDERS, GRANULARITIES, START_CHOICES, Lesson, Settings
 from .traceview import METHODS
@@ -31,7 +32,6 @@ MAX_BYTES = 64_000
 DEMOS = ("", "circle-10", "circle-30")
 _CHOICES = {"method": METHODS, "start": START_CHOICES, "granularity": GRANULARITIES,
             "ccd_order": CCD_ORDERS}  # fmt: skip
-_RANGES = {"tol": (1e-6, 0.1), "orientation_tol": (1e-5, math.pi / 2), "max_iter": (1, 2000)}
 
 
 def snapshot(lesson: Lesson, robot: str, title: str = "", note: str = "") -> dict:
@@ -111,13 +111,11 @@ def check(data: object, robots: tuple[str, ...] | None = None) -> dict:
         else:
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ValueError(f"setting {key} must be a number")
-            lo, hi = _RANGES[key]
-            if not (math.isfinite(value) and lo <= value <= hi):
-                raise ValueError(f"setting {key} must lie in [{lo:g}, {hi:g}]")
-            if key == "max_iter":
-                if value != int(value):
-                    raise ValueError("setting max_iter must be a whole number")
-                value = int(value)
+            field = FIELDS[key]  # the panel's range, in the panel's units
+            try:
+                value = field.si(field.shown(value) if not field.integer else value)
+            except ValueError as exc:
+                raise ValueError(f"setting {key} ({field.label.lower()}) {exc}") from None
         clean[key] = value
     step = data.get("step", 0)
     if isinstance(step, bool) or not isinstance(step, int) or step < 0:

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dqfabrik.options import Stage
+
 from .traceview import METHOD_COLORS, METHOD_LABELS, TraceView, css
 
 __all__ = ["AUX_CLASS", "PlotData", "Y_RANGE", "build_plot", "per_iteration"]
@@ -62,10 +64,10 @@ def per_iteration(view: TraceView) -> dict[str, np.ndarray]:
     for k in range(len(view)):
         it = int(view.iteration[k])
         stage = str(view.stage[k])
-        if stage == "restart":
+        if stage == Stage.RESTART.value:
             restart[it] = True
             continue
-        if stage == "refine":
+        if stage == Stage.REFINE.value:
             refine[it] = True
         if view.attached[k]:
             pos[it] = view.position_error[k] * 1e3

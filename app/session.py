@@ -21,6 +21,7 @@ import numpy as np
 import viser
 
 import dqfabrik
+from dqfabrik.options import Stage
 
 from . import gui as panel
 from .experiment_panel import ExperimentPanel
@@ -703,7 +704,9 @@ class Session:
                     none = np.zeros(0, dtype=np.intp)
                     layers.ghosts.draw(view, none, none, k if stepping else None)
                 layers.step.draw(view, k, lesson.home)
-                upto = np.flatnonzero(view.attached[: k + 1] & (view.stage[: k + 1] != "restart"))
+                upto = np.flatnonzero(
+                    view.attached[: k + 1] & (view.stage[: k + 1] != Stage.RESTART.value)
+                )
                 same = upto[view.attempt[upto] == view.attempt[k]]
                 layers.draw_tip_path(view.points[same, -1])
             scene.reach.visible = d.out_of_reach

@@ -15,6 +15,7 @@ import numpy as np
 
 import dqfabrik
 from dqfabrik import dq
+from dqfabrik.options import Method, Stage
 
 __all__ = [
     "METHODS",
@@ -28,19 +29,19 @@ __all__ = [
     "stage_kind",
 ]
 
-METHODS = ("fabrik", "ccd")
-METHOD_LABELS = {"fabrik": "FABRIK", "ccd": "CCD"}
-METHOD_COLORS = {"fabrik": (31, 119, 180), "ccd": (214, 39, 40)}
+METHODS = tuple(m.value for m in Method)
+METHOD_LABELS = {Method.FABRIK.value: "FABRIK", Method.CCD.value: "CCD"}
+METHOD_COLORS = {Method.FABRIK.value: (31, 119, 180), Method.CCD.value: (214, 39, 40)}
 """RGB per method: robots overlaid in compare mode, trails, plot curves."""
 
 STAGE_COLORS = {
-    "start": (60, 60, 60),
-    "forward": (255, 127, 14),
-    "backward": (31, 119, 180),
-    "orientation": (148, 103, 189),
-    "sweep": (214, 39, 40),
-    "refine": (127, 127, 127),
-    "restart": (140, 86, 75),
+    Stage.START.value: (60, 60, 60),
+    Stage.FORWARD.value: (255, 127, 14),
+    Stage.BACKWARD.value: (31, 119, 180),
+    Stage.ORIENTATION.value: (148, 103, 189),
+    Stage.SWEEP.value: (214, 39, 40),
+    Stage.REFINE.value: (127, 127, 127),
+    Stage.RESTART.value: (140, 86, 75),
 }
 """RGB per trace stage, for the skeletons."""
 
@@ -58,13 +59,13 @@ def css(rgb: tuple[int, int, int], alpha: float | None = None) -> str:
 
 
 STAGE_TITLES = {
-    "start": "start",
-    "forward": "forward reaching",
-    "backward": "backward reaching",
-    "orientation": "orientation control",
-    "sweep": "CCD sweep",
-    "refine": "refine",
-    "restart": "restart",
+    Stage.START.value: "start",
+    Stage.FORWARD.value: "forward reaching",
+    Stage.BACKWARD.value: "backward reaching",
+    Stage.ORIENTATION.value: "orientation control",
+    Stage.SWEEP.value: "CCD sweep",
+    Stage.REFINE.value: "refine",
+    Stage.RESTART.value: "restart",
 }
 """Names of the stages in the step text and the colour key."""
 

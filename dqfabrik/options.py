@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import functools
 import math
 import numbers
 from dataclasses import dataclass
@@ -79,25 +80,39 @@ class Field:
     """What an option means to a person: a label, the unit it is shown in, and its range.
 
     ``scale`` converts the option's SI value to the unit shown (1000 for m shown in mm);
-    ``low``/``high`` bound the value as shown, ``low`` excluded when ``open_low``."""
+    ``low``/``high`` bound the value as shown."""
 
     label: str
     unit: str
     scale: float
     low: float
     high: float
-    open_low: bool = False
     integer: bool = False
+
+    def shown(self, si: float) -> float | int:
+        """An SI value in the unit shown."""
+        return int(si) if self.integer else si * self.scale
+
+    def si(self, shown: float) -> float | int:
+        """A value as shown, in SI units (checked: ``ValueError`` saying the range)."""
+        tail = f" {self.unit}" if self.unit else ""
+        if not math.isfinite(shown) or not self.low <= shown <= self.high:
+            raise ValueError(f"must lie between {self.low:g} and {self.high:g}{tail}")
+        if self.integer:
+            if shown != int(shown):
+                raise ValueError("must be a whole number")
+            return int(shown)
+        return shown / self.scale
 
 
 FIELDS: dict[str, Field] = {
-    "tol": Field("Tolerance", "mm", 1000.0, 0.0, 1e6, open_low=True),
-    "orientation_tol": Field("Orientation tolerance", "deg", 180.0 / math.pi, 0.0, 180.0,
-                             open_low=True),
-    "max_iter": Field("Max iterations", "", 1.0, 0, 100_000, integer=True),
-}  # fmt: skip
-"""The numeric options as shown and typed in the visualiser (the library accepts a wider
-``max_iter``, up to 2**62)."""
+    "tol": Field("Tolerance", "mm", 1000.0, 1e-3, 100.0),
+    "orientation_tol": Field("Orientation tolerance", "°", 180.0 / math.pi, 1e-3, 90.0),
+    "max_iter": Field("Max iterations", "iterations", 1.0, 1, 2000, integer=True),
+}
+"""The numeric options as a person sees and types them (the visualiser's panel and its lesson
+files): the unit shown, and the range accepted there. The library itself accepts any
+positive tolerance, an orientation tolerance up to pi and a budget up to 2**62."""
 
 
 @dataclass(frozen=True)
@@ -145,7 +160,7 @@ class Options:
         put(self, "tol", _positive("tol", self.tol))
         put(self, "orientation_tol", _positive("orientation_tol", self.orientation_tol, math.pi))
         put(self, "max_iter", _integer("max_iter", self.max_iter, 2**62))
-        put(self, "seed", _integer("seed", self.seed, 2**64 - 1))
+        put(self, "seed", check_seed(self.seed))
 
     def replace(self, **changes: object) -> Options:
         """A copy with ``changes`` (checked like any new ``Options``)."""
@@ -155,6 +170,12 @@ class Options:
                 f"unknown option(s) {sorted(unknown)}; the options are {', '.join(NAMES)}"
             )
         return dataclasses.replace(self, **changes)
+
+    @functools.cached_property
+    def solver_key(self) -> tuple:
+        """Every field but ``seed``: what the kernel's settings depend on (the seed is passed
+        with each call)."""
+        return tuple(getattr(self, n) for n in NAMES if n != "seed")
 
     @property
     def paper(self) -> bool:
@@ -209,6 +230,11 @@ def _positive(name: str, value: object, top: float = math.inf) -> float:
         return float(value)
     bound = "a positive number" if top == math.inf else f"a number in (0, {top:.6g}]"
     raise DQFabrikError(f"{name} must be {bound}, got {value!r}")
+
+
+def check_seed(value: object) -> int:
+    """``value`` as a restart seed (an integer in [0, 2**64 - 1]), else a DQFabrikError."""
+    return _integer("seed", value, 2**64 - 1)
 
 
 def _integer(name: str, value: object, top: int) -> int:

@@ -18,7 +18,7 @@ from .chain import Chain
 from .errors import DQFabrikError
 from .kernel import targets as _targets
 from .kernel.tables import MAX_ATTEMPTS, settings_for, tables_for
-from .options import DEFAULT, Method, Options, Stage
+from .options import DEFAULT, Method, Options, Stage, check_seed
 from .result import BatchResult, IKResult, Trace
 
 __all__ = ["solve", "solve_batch"]
@@ -64,19 +64,27 @@ def _options(options: Options | None, overrides: dict) -> Options:
     return out
 
 
-_SETTINGS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_PER_CHAIN: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _per_chain(chain: Chain) -> dict:
+    """What this module keeps per chain (tables and settings by options; the default start)."""
+    out = _PER_CHAIN.get(chain)
+    if out is None:
+        out = _PER_CHAIN[chain] = {}
+    return out
 
 
 def _kernel_setup(chain: Chain, opt: Options, orientation: bool, trace: int) -> tuple:
     """The kernel's tables and settings for this call, made once and reused."""
-    per_chain = _SETTINGS.setdefault(chain, {})
-    key = (opt, orientation, trace)
+    per_chain = _per_chain(chain)
+    key = (opt.solver_key, orientation, trace)
     out = per_chain.get(key)
     if out is None:
         paper_passes = orientation and not opt.fold_orientation
         tb = tables_for(chain, opt.limits, paper_passes)
         st = settings_for(chain, opt, orientation, trace)
-        if len(per_chain) >= 256:
+        if len(per_chain) >= 256:  # a GUI sweeping a tolerance must not grow this forever
             per_chain.clear()
         out = per_chain[key] = (tb, st)
     return out
@@ -129,7 +137,20 @@ def _check_status(status: np.ndarray, raw: np.ndarray, what: str) -> None:
 def _start(chain: Chain, q0: object, n: int, limits: bool, batch: bool) -> np.ndarray:
     """The start configurations ``(n, dof)`` (rad): ``q0`` checked, or the default."""
     if q0 is None:
-        return np.broadcast_to(chain.default_q(), (n, chain.dof)).copy()
+        default = _per_chain(chain).get("default_q")
+        if default is None:
+            default = _per_chain(chain)["default_q"] = chain.default_q()[None]
+        return default if n == 1 else np.repeat(default, n, axis=0)
+    if (
+        not batch
+        and type(q0) is np.ndarray
+        and q0.dtype == np.float64
+        and q0.shape == (chain.dof,)
+        and q0.flags.c_contiguous
+    ):  # the common case (a drag's warm start), checked in one pass
+        ok = (q0 >= chain.lower - 1e-9) & (q0 <= chain.upper + 1e-9) if limits else np.isfinite(q0)
+        if ok.all():
+            return q0[None]
     if np.asarray(q0).dtype.kind not in _KINDS:
         raise DQFabrikError(
             f"q0 must be an array of real numbers (rad), got {np.asarray(q0).dtype}"
@@ -219,7 +240,11 @@ def solve(
     """
     if not isinstance(chain, Chain):
         raise DQFabrikError(f"chain must be a dqfabrik.Chain, got {type(chain).__name__}")
+    # A seed varies from call to call (a benchmark, an experiment): it is no part of the
+    # options that are made once and reused.
+    seed = check_seed(overrides.pop("seed")) if "seed" in overrides else None
     opt = _options(options, overrides)
+    seed = opt.seed if seed is None else seed
     mode = _trace_mode(trace)
     raw = _raw_targets(target, batch=False)
     has_ori = raw.shape[1] != 3
@@ -227,9 +252,10 @@ def solve(
     tb, st = _kernel_setup(chain, opt, opt.orientation and has_ori, mode)
     rows = _trace_rows(tb, st, opt, mode, chain.dof)
     status, q, limited, stats, errs, tr, used = kernel.solve_one(
-        tb, st, raw[0], q_start, opt.seed, rows, compiled=compiled
+        tb, st, raw[0], q_start, seed, rows, compiled=compiled
     )
-    _check_status(np.array([status]), raw, "target")
+    if status != _targets.OK:
+        _check_status(np.array([status]), raw, "target")
     return IKResult(
         q=q,
         converged=bool(stats[2]),
@@ -278,13 +304,15 @@ def solve_batch(
     """
     if not isinstance(chain, Chain):
         raise DQFabrikError(f"chain must be a dqfabrik.Chain, got {type(chain).__name__}")
+    seed = check_seed(overrides.pop("seed")) if "seed" in overrides else None
     opt = _options(options, overrides)
+    seed = opt.seed if seed is None else seed
     raw = _raw_targets(targets, batch=True)
     has_ori = raw.shape[1] != 3
     q_start = _start(chain, q0, len(raw), opt.limits, batch=True)
     tb, st = _kernel_setup(chain, opt, opt.orientation and has_ori, 0)
     status, q, limited, stats, errs, used = kernel.solve_many(
-        tb, st, raw, q_start, opt.seed, compiled=compiled
+        tb, st, raw, q_start, seed, compiled=compiled
     )
     _check_status(status, raw, "targets")
     return BatchResult(

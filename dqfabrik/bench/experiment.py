@@ -42,6 +42,7 @@ import numpy as np
 from .. import dq, solve, solve_batch
 from ..chain import Chain
 from ..errors import DQFabrikError
+from ..options import Method
 from .targets import arm_targets, scara_database, scara_geometry
 
 __all__ = [
@@ -56,7 +57,7 @@ __all__ = [
     "write_csv",
 ]
 
-METHODS = ("fabrik", "ccd")
+METHODS = tuple(m.value for m in Method)
 TARGET_KINDS = ("auto", "rings", "random")
 _CSV_MAGIC = "# dqfabrik experiment "
 _RUN_FIELDS = (

@@ -22,6 +22,7 @@ import numpy as np
 
 from .. import robots, solve
 from ..motion import Motion, motion, summarize_motions
+from ..options import Method
 from .report import Progress, format_table, machine_info, machine_line
 from .runner import SETTINGS
 from .targets import arm_targets, scara_database
@@ -33,7 +34,7 @@ MOTION_ARMS = ("puma560", "kuka_kr_z5", "ur5", "iiwa7")
 SCARA_TOL = 0.01  # m
 ARM_TOL = 1e-3  # m
 ARM_ORIENTATION_TOL = 1e-3  # rad
-METHODS = ("fabrik", "ccd")
+METHODS = tuple(m.value for m in Method)
 
 
 class _Quiet:

@@ -44,9 +44,12 @@ _started: float | None = None
 _took: float | None = None
 
 
+_ENABLED = os.environ.get("DQFABRIK_JIT", "1").strip() != "0"
+
+
 def enabled() -> bool:
-    """False when ``DQFABRIK_JIT=0`` is set: the plain-Python kernel only."""
-    return os.environ.get("DQFABRIK_JIT", "1").strip() != "0"
+    """False when ``DQFABRIK_JIT=0`` was set when dqfabrik was imported: plain Python only."""
+    return _ENABLED
 
 
 def compile_status() -> dict[str, object]:
@@ -104,9 +107,11 @@ def _entry(name: str, compiled: bool | None):
     """The entry point ``name`` to call, and whether it is the compiled one (see
     :func:`solve_one`'s ``compiled``)."""
     if compiled is None:
+        if _state == "ready" and _ENABLED:
+            return _entries[name], True
         if _state == "idle":
             _start()
-        use = _state == "ready" and enabled()
+        use = False
     else:
         use = compiled and warmup(block=True)
     if use:
@@ -135,16 +140,22 @@ def solve_one(
     return _solve_one(fn, use, tb, st, raw, q0, seed, rows)
 
 
+_NO_TRACE: dict[int, tuple] = {}
+
+
 def _solve_one(fn, use, tb, st, raw, q0, seed, rows):
     n = q0.shape[0]
-    tr = trace_arrays(rows, n)
+    if rows:
+        tr = trace_arrays(rows, n)
+    else:  # never written to: one set per chain size
+        tr = _NO_TRACE.get(n) or _NO_TRACE.setdefault(n, trace_arrays(0, n))
     q = np.empty(n)
     limited = np.empty(n, dtype=np.bool_)
     stats = np.zeros(5, dtype=np.int64)
     errs = np.empty(2)
     args = (tb, st, raw, q0, np.uint64(seed), tr, q, limited, stats, errs)
     if use:
-        status = fn(*args)
+        status = _call(fn, args)
     else:
         with np.errstate(all="ignore"):  # uint64 hashing wraps, as it does compiled
             status = fn(*args)
@@ -172,7 +183,8 @@ def _solve_many(fn, use, tb, st, raw, q0, seed):
     stats = np.zeros((n_targets, 5), dtype=np.int64)
     errs = np.empty((n_targets, 2))
     status = np.zeros(n_targets, dtype=np.int64)
-    args = (tb, st, raw, q0, np.uint64(seed), trace_arrays(0, n), q, limited, stats, errs, status)
+    tr = _NO_TRACE.get(n) or _NO_TRACE.setdefault(n, trace_arrays(0, n))
+    args = (tb, st, raw, q0, np.uint64(seed), tr, q, limited, stats, errs, status)
     if not use:
         with np.errstate(all="ignore"):
             fn(*args)
@@ -185,10 +197,30 @@ def _solve_many(fn, use, tb, st, raw, q0, seed):
     chunks = -(-n_targets // driver.CHUNK)
     numba.set_num_threads(max(1, min(before, chunks // 4)))
     try:
-        fn(*args)
+        _call(fn, args)
     finally:
         numba.set_num_threads(before)
     return status, q, limited, stats, errs, use
+
+
+_DIRECT: dict[int, object] = {}
+
+
+def _call(dispatcher, args: tuple):
+    """``dispatcher(*args)``, through its compiled entry point once it has exactly one
+    signature: every call passes the same types (one compile serves every option), so the
+    dispatcher's type matching (about 6 us a call, a sixth of a solve) can be skipped. An
+    argument of another type makes the entry point raise TypeError; the dispatcher answers."""
+    direct = _DIRECT.get(id(dispatcher))
+    if direct is not None:
+        try:
+            return direct(*args)
+        except TypeError:
+            pass
+    out = dispatcher(*args)
+    if len(dispatcher.signatures) == 1:
+        _DIRECT[id(dispatcher)] = dispatcher.overloads[dispatcher.signatures[0]].entry_point
+    return out
 
 
 def _warm(entries: dict) -> None:

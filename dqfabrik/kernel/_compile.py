@@ -41,10 +41,10 @@ def kernel(func: Callable | None = None, *, entry: bool = False, parallel: bool 
 
 
 def source_hash() -> str:
-    """A hash of every kernel source file (numba's cache only checks a function's own file,
-    not the files of the functions it calls: see :func:`build`)."""
+    """A hash of every file that defines kernel functions (numba's cache checks only a
+    function's own file, not the files of the functions it calls: see :func:`build`)."""
     h = hashlib.sha256()
-    for path in sorted(Path(__file__).parent.glob("*.py")):
+    for path in sorted({Path(f.__code__.co_filename) for f in _KERNELS}):
         h.update(path.name.encode())
         h.update(path.read_bytes())
     return h.hexdigest()[:16]
