@@ -16,7 +16,7 @@ import viser
 
 from dqfabrik.options import Stage
 
-from .lesson import Settings
+from .lesson import Settings, default_differences
 from .plot import AUX_CLASS, Y_RANGE
 from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS, STAGE_COLORS, STAGE_TITLES, css
 
@@ -295,6 +295,9 @@ def solver_folder(gui: viser.GuiApi, settings: Settings) -> SolverControls:
             initial_value=CCD_ORDER_LABELS[settings.ccd_order],
             hint="The order CCD turns the joints in each sweep",
         )
+        differences = default_differences()
+        if differences:
+            gui.add_markdown(f"<small>{differences}</small>")
     return SolverControls(start, tol_mm, ori, max_iter, limits, orientation, ccd_order, messages)
 
 

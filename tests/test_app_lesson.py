@@ -392,3 +392,17 @@ def test_teach_then_use_as_start_or_target(puma):
     assert before.shape == (puma.dof,)
     big = lesson.teach(np.full(puma.dof, 50.0))  # clipped to the limits
     assert np.all(big <= puma.upper + 1e-12)
+
+
+def test_the_panel_says_where_the_app_defaults_differ_from_the_library():
+    """The sentence under the solver settings names each default that differs from
+    dqfabrik.PAPER (the method the lesson starts with), with both values, and nothing else."""
+    from app.lesson import Settings, default_differences
+
+    app_opts = Settings().options()
+    text = default_differences()
+    diffs = app_opts.differences(dqfabrik.PAPER)
+    assert set(diffs) == {"orientation_tol", "max_iter"}
+    assert "orientation tolerance 0.1 ° (library 0.0573 °)" in text
+    assert "max iterations 200 (library 300)" in text
+    assert app_opts.refine is False and app_opts.fold_orientation is False  # the paper's method

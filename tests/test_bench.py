@@ -128,7 +128,7 @@ def test_table1_reports_default_settings_arms_and_near_base(table1):
     assert set(data["arms"]) == {"puma560", "iiwa7"}
     for arm in data["arms"].values():
         assert arm["tolerance_m"] == 0.001 and arm["n_targets"] == 4
-        keys = {"position/paper-only", "position/default", "pose/paper-only", "pose/default"}
+        keys = {"position/paper", "position/default", "pose/paper", "pose/default"}
         assert set(arm["rows"]) == keys
         for block in arm["rows"].values():
             for method in ("fabrik", "ccd"):
@@ -171,7 +171,7 @@ def test_circle_follows_every_point(circle):
     for step, points in (("10", 36), ("30", 12)):
         block = data["steps"][step]
         assert block["points"] == points
-        for setting in ("paper-only", "default"):
+        for setting in ("paper", "default"):
             for method in ("fabrik", "ccd"):
                 r = block[setting][method]
                 assert len(r["iterations"]) == len(r["position_error_m"]) == points
@@ -193,7 +193,7 @@ def test_models_trace_position_and_orientation(models):
             target[:3, :3] @ start[:3, :3].T @ [1, 0, 0], [0, 1, 0], atol=1e-9
         )
         assert abs(np.trace(z_turn) - 1.0) < 1e-9  # a 90-degree rotation
-        for setting in ("paper-only", "default"):
+        for setting in ("paper", "default"):
             for method in ("fabrik", "ccd"):
                 r = block[setting][method]
                 n = len(r["trace_iteration"])
@@ -342,7 +342,7 @@ def test_rates_rows_fields_and_ranges():
     for row in rows:
         assert 0.0 <= row["success_rate"] <= 1.0
         assert row["mean_iterations"] >= 0 and row["median_ms_per_solve"] > 0
-    assert {r["settings"] for r in rows} == {"default", "paper-only", "no refine"}
+    assert {r["settings"] for r in rows} == {"default", "paper", "no refine"}
     text = format_rates(data)
     assert "puma560" in text and "default settings" in text
 

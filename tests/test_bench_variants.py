@@ -47,7 +47,7 @@ def test_variants_ccd_row_is_table1s(variants):
     """The tip-first CCD row is Table 1's CCD run (same targets, seeds and settings)."""
     chain = dqfabrik.robots.load("scara")
     db = scara_database(N, 0, chain=chain)
-    run = run_each(chain, db.positions, method="ccd", tol=0.01, **SETTINGS["paper-only"])
+    run = run_each(chain, db.positions, method="ccd", tol=0.01, **SETTINGS["paper"])
     mean = variants["scara"]["ccd"]["mean_iterations"]
     assert mean == pytest.approx(run.iterations.mean(), abs=1e-4)
 

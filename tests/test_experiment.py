@@ -14,7 +14,7 @@ from dqfabrik.bench import read_csv, run_experiment, scara_database, write_csv
 from dqfabrik.bench.runner import SETTINGS
 from tests.helpers import ReferenceFK
 
-PAPER = dict(SETTINGS["paper-only"], tol=0.01)
+PAPER = dict(SETTINGS["paper"], tol=0.01)
 
 
 @pytest.fixture(scope="module")
@@ -172,10 +172,10 @@ def test_bench_experiment_writes_tables_and_csv(tmp_path):
     assert cli.main([*args, "--json", str(path), "--plots", str(tmp_path)]) == 0
     data = json.loads(path.read_text())
     assert set(data["runs"]) == {
-        f"{r}/{s}" for r in ("scara", "puma560", "iiwa7") for s in ("paper-only", "default")
+        f"{r}/{s}" for r in ("scara", "puma560", "iiwa7") for s in ("paper", "default")
     }
     for entry in data["csv"]:
         assert (tmp_path / entry.split("/")[-1]).is_file()
-    exp = read_csv(tmp_path / "experiment_scara_paper-only.csv")
+    exp = read_csv(tmp_path / "experiment_scara_paper.csv")
     assert len(exp) == 8 and exp.kind == "rings"
-    assert data["runs"]["scara/paper-only"]["summary"]["ccd"]["n_targets"] == 8
+    assert data["runs"]["scara/paper"]["summary"]["ccd"]["n_targets"] == 8

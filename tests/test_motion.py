@@ -130,10 +130,10 @@ def test_bench_motion_runs_on_a_handful_of_targets(tmp_path):
     assert cli.main([*args, "--json", str(path)]) == 0
     data = json.loads(path.read_text())
     keys = set(data["rows"])
-    assert {"scara/position/paper-only", "scara/position/default"} <= keys
+    assert {"scara/position/paper", "scara/position/default"} <= keys
     for name in ("puma560", "kuka_kr_z5", "ur5", "iiwa7"):
         for kind in ("position", "pose"):
-            assert f"{name}/{kind}/paper-only" in keys and f"{name}/{kind}/default" in keys
+            assert f"{name}/{kind}/paper" in keys and f"{name}/{kind}/default" in keys
     for block in data["rows"].values():
         for method in ("fabrik", "ccd"):
             r = block[method]
@@ -141,6 +141,6 @@ def test_bench_motion_runs_on_a_handful_of_targets(tmp_path):
             if r["moving_solves"]:
                 assert r["total_travel_rad"]["mean"] > 0 and r["max_step_rad"]["mean"] > 0
                 assert r["tip_path_over_straight"]["median"] > 0.5
-    assert data["rows"]["scara/position/paper-only"]["fabrik"]["success_rate"] == 1.0
+    assert data["rows"]["scara/position/paper"]["fabrik"]["success_rate"] == 1.0
     if HAS_MATPLOTLIB:
         assert (tmp_path / "motion.png").read_bytes()[:4] == b"\x89PNG"

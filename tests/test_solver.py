@@ -61,7 +61,7 @@ def test_ccd_position_only_reaches_95_percent(name):
 
 @pytest.mark.parametrize("name", ["puma560", "iiwa7"])
 def test_paper_only_method_still_reaches_targets(name):
-    """The paper-only FABRIK (no refine, Algorithm 2 for orientation) reaches most targets."""
+    """The paper FABRIK (no refine, Algorithm 2 for orientation) reaches most targets."""
     chain, T = fk_targets(name, 60, seed=4)
     res = dqfabrik.solve_batch(chain, T[:, :3, 3], refine=False, fold_orientation=False)
     pos, _ = check(name, chain, res, T[:, :3, 3])

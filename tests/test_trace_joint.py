@@ -12,7 +12,7 @@ from tests.helpers import joint_samples
 
 SETTINGS = {
     "default": {},
-    "paper-only": {"refine": False, "fold_orientation": False},
+    "paper": {"refine": False, "fold_orientation": False},
 }
 CASES = [
     ("scara", "position"),
@@ -89,7 +89,7 @@ def test_one_row_per_joint_in_stage_order(name, kind, method):
     with the chain put on the target (joint -1) and turns its joints last to first; each
     backward stage opens with the base back in place (joint -1) and turns them first to last;
     Algorithm 2 turns the wrist joints."""
-    chain, _, _, joint = _solve_both(name, kind, method, "paper-only")
+    chain, _, _, joint = _solve_both(name, kind, method, "paper")
     tr = joint.trace
     n = chain.dof
     for first, last in _runs(tr):
@@ -99,7 +99,7 @@ def test_one_row_per_joint_in_stage_order(name, kind, method):
         elif s == "sweep":
             assert js == list(range(n - 1, -1, -1))
         elif s.startswith(("forward", "backward")):
-            # one run per pass (paper-only FABRIK: one per direction of rotation); each pass
+            # one run per pass (paper FABRIK: one per direction of rotation); each pass
             # opens with a joint -1 row
             cuts = [i for i, j in enumerate(js) if j == -1] + [len(js)]
             assert cuts[0] == 0

@@ -471,7 +471,7 @@ def run_experiment_bench(
     progress: bool = True,
 ) -> tuple[dict, dict]:
     """:func:`run_experiment` on the SCARA's Table 1 rings (``n``, default 7,200) and on
-    ``arms`` (``arm_targets_n`` full-pose FK targets each, default 300), paper-only and
+    ``arms`` (``arm_targets_n`` full-pose FK targets each, default 300), paper and
     default settings; Table 1 summaries and histograms as JSON, each run as CSV in
     ``csv_dir`` (none if ``None``)."""
     from .. import robots

@@ -154,10 +154,10 @@ def run_table1(
     arms: tuple[str, ...] = TABLE1_ARMS,
     progress: bool = True,
 ) -> tuple[dict, dict]:
-    """Table 1 on the SCARA (paper-only and default settings) and the same figures on
+    """Table 1 on the SCARA (paper and default settings) and the same figures on
     ``arms`` at 1 mm.
 
-    SCARA, paper-only: ``solve`` on every target (timed) and ``solve_batch`` (throughput).
+    SCARA, paper: ``solve`` on every target (timed) and ``solve_batch`` (throughput).
     SCARA, default settings: ``solve_batch`` on every target, ``solve`` timed on a spread
     subset of ``max(50, n / 10)``. Arms: ``arm_targets_n`` targets (default ``max(20, n /
     10)``), position only and full pose, both settings: ``solve_batch`` on all, ``solve``
@@ -168,12 +168,12 @@ def run_table1(
     db = scara_database(n, seed, chain=chain)
     fk = _fk("scara", chain)
     targets = db.positions
-    paper = SETTINGS["paper-only"]
-    rows: dict[str, dict] = {"paper-only": {}, "default": {}}
+    paper = SETTINGS["paper"]
+    rows: dict[str, dict] = {"paper": {}, "default": {}}
     raw_runs: dict[str, Run] = {}
     timed_idx = _subset(n, max(50, n // 10))
     for method in ("fabrik", "ccd"):
-        bar = _progress(n, f"table1 scara {method} paper-only (solve)", progress)
+        bar = _progress(n, f"table1 scara {method} paper (solve)", progress)
         run = run_each(chain, targets, method=method, tol=SCARA_TOL, progress=bar, **paper)
         bar.close()
         batch = run_batch(chain, targets, method=method, tol=SCARA_TOL, **paper)
@@ -182,7 +182,7 @@ def run_table1(
         row["batch_ms_per_target"] = round(1e3 * batch.wall / n, 4)
         row["batch_mean_iterations"] = round(float(batch.iterations.mean()), 4)
         row["batch_success_rate"] = round(float(batch_check.success.mean()), 6)
-        rows["paper-only"][method] = row
+        rows["paper"][method] = row
         raw_runs[method] = run
 
         bar = _progress(len(timed_idx), f"table1 scara {method} default (solve subset)", progress)
@@ -201,7 +201,7 @@ def run_table1(
         "by_distance_from_start": _bins(
             db.distance_from_start, d_edges, {m: raw_runs[m] for m in ("fabrik", "ccd")}
         ),
-        "settings": "paper-only, solve() per target (the Table 1 runs)",
+        "settings": "paper, solve() per target (the Table 1 runs)",
     }
 
     n_arm = arm_targets_n if arm_targets_n is not None else max(20, n // 10)
@@ -211,8 +211,8 @@ def run_table1(
         arm_data[name] = _table1_arm(name, n_arm, k_arm, seed, progress)
 
     data = {
-        "fabrik": rows["paper-only"]["fabrik"],
-        "ccd": rows["paper-only"]["ccd"],
+        "fabrik": rows["paper"]["fabrik"],
+        "ccd": rows["paper"]["ccd"],
         "paper": PAPER_TABLE1,
         "machine": machine,
         "settings": {
@@ -299,7 +299,7 @@ def format_table1(data: dict) -> str:
         "batch ms/target",
     ]
     rows = []
-    for setting, block in (("paper-only", data), ("default", data["default_settings"])):
+    for setting, block in (("paper", data), ("default", data["default_settings"])):
         for method, label in (("fabrik", "DQ FABRIK"), ("ccd", "DQ CCD")):
             r = block[method]
             rows.append(
@@ -338,7 +338,7 @@ def format_table1(data: dict) -> str:
     parts = [format_table(head, rows, title)]
     sub = data["default_settings"]["fabrik"]["timed_solves"]
     parts.append(
-        f"paper-only rows: solve() timed on all {db['n']} targets; default rows: iterations and "
+        f"paper rows: solve() timed on all {db['n']} targets; default rows: iterations and "
         f"success from solve_batch() on all, ms/solve from solve() on {sub} spread targets.\n"
         f"paper rows: {paper['machine']}.\n{TIMING_NOTE}\nCCD: {CCD_FORMULATION}.\n"
         + machine_line(data["machine"])
@@ -367,7 +367,7 @@ def format_table1(data: dict) -> str:
                 "CCD rest.",
             ],
             nb_rows,
-            "Near the base (paper-only, the Table 1 runs): mean iterations by distance from base",
+            "Near the base (paper, the Table 1 runs): mean iterations by distance from base",
         )
     )
     for name, arm in data["arms"].items():
@@ -421,7 +421,7 @@ def run_figure4(
     *, tol: float = 1e-6, max_iter: int = 60, progress: bool = True
 ) -> tuple[dict, dict]:
     """Figure 4 and 5: error against iteration for one SCARA target, both methods
-    (paper-only settings, from zeros), run on to ``tol`` to show the rates; the iteration at
+    (paper settings, from zeros), run on to ``tol`` to show the rates; the iteration at
     which each first gets within the Table 1 tolerance is marked."""
     chain = robots.load("scara")
     target = np.array(FIGURE4_TARGET)
@@ -431,7 +431,7 @@ def run_figure4(
         "target_m": target.tolist(),
         "tolerance_m": tol,
         "table1_tolerance_m": SCARA_TOL,
-        "settings": "paper-only, position only, q0 = zeros",
+        "settings": "paper, position only, q0 = zeros",
         "machine": machine_info(),
     }
     raw = {"target": target, "traces": {}}
@@ -459,7 +459,7 @@ def run_figure4(
 def _solve_traced(chain, target, method, tol, max_iter, **kw):
     from .. import solve
 
-    opts = dict(SETTINGS["paper-only"])
+    opts = dict(SETTINGS["paper"])
     opts.update(kw)
     return solve(chain, target, method=method, tol=tol, max_iter=max_iter, trace=True, **opts)
 
@@ -493,7 +493,7 @@ def format_figure4(data: dict) -> str:
         ],
         rows,
         f"Figure 4: position error (m) per iteration, SCARA, target ({t[0]:.3f}, {t[1]:.3f}, "
-        f"{t[2]:.3f}) m, paper-only, q0 = zeros",
+        f"{t[2]:.3f}) m, paper, q0 = zeros",
     )
 
 
@@ -530,7 +530,7 @@ def run_circle(*, progress: bool = True) -> tuple[dict, dict]:
         )
         block = {"points": len(pts), "target_path_m": round(chord, 4)}
         raw["steps"][step] = {"points": pts}
-        for setting in ("paper-only", "default"):
+        for setting in ("paper", "default"):
             for method in ("fabrik", "ccd"):
                 bar = _progress(len(pts), f"circle {step} deg {method} {setting}", progress)
                 run = run_each(
@@ -569,7 +569,7 @@ def run_circle(*, progress: bool = True) -> tuple[dict, dict]:
 def format_circle(data: dict) -> str:
     rows = []
     for step, block in data["steps"].items():
-        for setting in ("paper-only", "default"):
+        for setting in ("paper", "default"):
             for method, label in (("fabrik", "FABRIK"), ("ccd", "CCD")):
                 r = block[setting][method]
                 rows.append(
@@ -606,10 +606,10 @@ def format_circle(data: dict) -> str:
     )
     per_point = []
     for step, block in data["steps"].items():
-        r_f = block["paper-only"]["fabrik"]
-        r_c = block["paper-only"]["ccd"]
+        r_f = block["paper"]["fabrik"]
+        r_c = block["paper"]["ccd"]
         per_point.append(
-            f"{step} deg, paper-only, iterations per point: FABRIK {r_f['iterations']}; "
+            f"{step} deg, paper, iterations per point: FABRIK {r_f['iterations']}; "
             f"CCD {r_c['iterations']}"
         )
     return text + "\n" + "\n".join(per_point) + "\n" + machine_line(data["machine"])
@@ -657,7 +657,7 @@ def run_models(*, progress: bool = True) -> tuple[dict, dict]:
         target = model_target(chain)
         block = {"target_pose": np.round(target, 6).tolist()}
         raw[name] = {"target": target}
-        for setting in ("paper-only", "default"):
+        for setting in ("paper", "default"):
             for method in ("fabrik", "ccd"):
                 res = solve(
                     chain,
@@ -693,7 +693,7 @@ def run_models(*, progress: bool = True) -> tuple[dict, dict]:
 def format_models(data: dict) -> str:
     rows = []
     for name, block in data["robots"].items():
-        for setting in ("paper-only", "default"):
+        for setting in ("paper", "default"):
             for method, label in (("fabrik", "FABRIK"), ("ccd", "CCD")):
                 r = block[setting][method]
                 rows.append(

@@ -10,7 +10,7 @@ path over the straight line to the target) are taken from its trace, for FABRIK 
 * on puma560, kuka_kr_z5, ur5 and iiwa7, FK targets of random joints (position only and full
   pose, 1 mm and 1 mrad, q0 = zeros);
 
-each in paper-only and default settings. Solve ``i`` is seeded ``i`` (as Table 1); success is
+each in paper and default settings. Solve ``i`` is seeded ``i`` (as Table 1); success is
 judged by yourdfpy forward kinematics of the returned joints.
 """
 

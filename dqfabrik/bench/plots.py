@@ -110,7 +110,7 @@ def plot_table1(data: dict, raw: dict, outdir: Path) -> list[Path]:
     axes[0].legend(loc="upper right", fontsize=8)
     n = data["database"]["n"]
     fig.suptitle(
-        f"Table 1 database ({n} SCARA targets, tol 0.01 m, paper-only, q0 = zeros): "
+        f"Table 1 database ({n} SCARA targets, tol 0.01 m, the paper's method, q0 = zeros): "
         "iterations against distance",
         fontsize=10,
     )
@@ -172,7 +172,7 @@ def plot_figure4(data: dict, raw: dict, outdir: Path) -> list[Path]:
     axes[1].legend(fontsize=8, loc="lower left")
     t = data["target_m"]
     fig.suptitle(
-        f"SCARA, target ({t[0]:.3f}, {t[1]:.3f}) m in the arm plane, paper-only, q0 = zeros",
+        f"SCARA, target ({t[0]:.3f}, {t[1]:.3f}) m in the arm plane, paper, q0 = zeros",
         fontsize=10,
     )
     _footer(fig, data["machine"])
@@ -192,10 +192,10 @@ def plot_circle(data: dict, raw: dict, outdir: Path) -> list[Path]:
     letters = iter("abcd")
     for row, step in enumerate(steps):
         pts = raw["steps"][step]["points"]
-        block = data["steps"][str(step)]["paper-only"]
+        block = data["steps"][str(step)]["paper"]
         for col, method in enumerate(("fabrik", "ccd")):
             ax = axes[row, col]
-            path = raw["steps"][step][("paper-only", method)]["path"]
+            path = raw["steps"][step][("paper", method)]["path"]
             ax.plot(circle[:, 0], circle[:, 1], color="0.7", ls="--", lw=1)
             ax.plot(
                 path[:, 0], path[:, 1], "-", color=COLORS[method], lw=1.2, label="tip trajectory"
@@ -217,7 +217,8 @@ def plot_circle(data: dict, raw: dict, outdir: Path) -> list[Path]:
             if row == 0 and col == 0:
                 ax.legend(fontsize=8, loc="upper left")
     fig.suptitle(
-        "Figure 6: following a circle, SCARA, tol 0.01 m, paper-only, q0 = previous q", fontsize=10
+        "Figure 6: following a circle, SCARA, tol 0.01 m, the paper's method, q0 = previous q",
+        fontsize=10,
     )
     _footer(fig, data["machine"])
     return [_save(fig, outdir / "figure6_circle.png")]
@@ -231,7 +232,7 @@ def plot_models(data: dict, raw: dict, outdir: Path) -> list[Path]:
         2, len(names), figsize=(4.8 * len(names), 7.5), squeeze=False, layout="constrained"
     )
     for col, name in enumerate(names):
-        for row, setting in enumerate(("paper-only", "default")):
+        for row, setting in enumerate(("paper", "default")):
             ax = axes[row, col]
             for method, style in (("fabrik", "-"), ("ccd", ":")):
                 r = data["robots"][name][setting][method]
@@ -280,8 +281,8 @@ def plot_motion(data: dict, raw: dict, outdir: Path) -> list[Path]:
     keys = list(data["rows"])
     fig, axes = plt.subplots(1, 2, figsize=(14, 0.9 + 0.32 * len(keys) + 3), layout="constrained")
     ax = axes[0]
-    shown = [k for k in keys if k.endswith("paper-only") and "/pose/" not in k] + [
-        k for k in keys if "/pose/" in k and k.endswith("paper-only")
+    shown = [k for k in keys if k.endswith("paper") and "/pose/" not in k] + [
+        k for k in keys if "/pose/" in k and k.endswith("paper")
     ]
     shown = shown[:6]
     cmap = plt.get_cmap("tab10")
@@ -290,11 +291,13 @@ def plot_motion(data: dict, raw: dict, outdir: Path) -> list[Path]:
             prof = data["rows"][key][method].get("profile_mean_travel_rad") or []
             its = [i + 1 for i, v in enumerate(prof) if v is not None]
             vals = [v for v in prof if v is not None]
-            label = f"{key.replace('/paper-only', '')} {LABELS[method]}"
+            label = f"{key.replace('/paper', '')} {LABELS[method]}"
             ax.semilogy(its, vals, style, color=cmap(c), ms=3, lw=1.3, label=label)
     ax.set_xlabel("iteration")
     ax.set_ylabel("mean joint travel in the iteration (rad, log)")
-    ax.set_title("Joint travel per iteration, paper-only (solid FABRIK, dotted CCD)", fontsize=10)
+    ax.set_title(
+        "Joint travel per iteration, the paper's method (solid FABRIK, dotted CCD)", fontsize=10
+    )
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=6.5, ncol=2)
 
@@ -396,7 +399,8 @@ def plot_ccd_variants(data: dict, raw: dict, outdir: Path) -> list[Path]:
     ax.set_xlabel("distance of target from the base axis (m)")
     ax.set_ylabel("mean iterations")
     ax.set_title(
-        f"CCD variants on the Table 1 database ({len(r)} SCARA targets, 0.01 m, paper-only); "
+        f"CCD variants on the Table 1 database ({len(r)} SCARA targets, 0.01 m, the paper's "
+        "method); "
         "classic = least squares here",
         fontsize=9,
     )

@@ -30,8 +30,8 @@ RATE_ROWS: tuple[tuple[str, str, str, dict], ...] = (
     ("fabrik", "pose", "default", {}),
     ("ccd", "position", "default", {}),
     ("ccd", "pose", "default", {}),
-    ("fabrik", "position", "paper-only", {"refine": False, "fold_orientation": False}),
-    ("fabrik", "pose", "paper-only", {"refine": False, "fold_orientation": False}),
+    ("fabrik", "position", "paper", {"refine": False, "fold_orientation": False}),
+    ("fabrik", "pose", "paper", {"refine": False, "fold_orientation": False}),
     ("ccd", "position", "no refine", {"refine": False}),
     ("ccd", "pose", "no refine", {"refine": False}),
 )
@@ -88,8 +88,8 @@ def run_rates(
 def format_rates(data: dict) -> str:
     """One table per settings group: success / mean iterations / median ms per robot."""
     out = []
-    for group in ("default", "paper-only / no refine"):
-        wanted = ("default",) if group == "default" else ("paper-only", "no refine")
+    for group in ("default", "paper / no refine"):
+        wanted = ("default",) if group == "default" else ("paper", "no refine")
         header = ["robot"]
         table = []
         for name, rows in data["robots"].items():

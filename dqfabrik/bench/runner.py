@@ -23,16 +23,18 @@ import numpy as np
 
 from .. import solve, solve_batch, warmup
 from ..chain import Chain
+from ..options import PRESETS
 from .report import Progress
 from .verify import Check
 
 __all__ = ["SETTINGS", "Run", "run_batch", "run_each", "summarize"]
 
 SETTINGS: dict[str, dict] = {
-    "paper-only": {"refine": False, "fold_orientation": False},
-    "default": {"refine": True, "fold_orientation": True},
+    name: {"refine": o.refine, "fold_orientation": o.fold_orientation}
+    for name, o in PRESETS.items()
 }
-"""Solver settings by name: the paper's method alone, and the solver's defaults."""
+"""The presets' stages beyond the paper by name (:data:`dqfabrik.options.PRESETS`): the paper's
+method alone, and the library's default."""
 
 
 @dataclass

@@ -2,7 +2,7 @@
 
 The bench's Table 1 gets CCD needing fewer iterations than FABRIK on the SCARA, against the
 paper's 11.66 vs 6.95. The paper does not say how its DQ CCD sweeps, aims or counts, so each
-reading is measured on the same database (paper-only settings, tolerance 0.01 m, q0 = zeros,
+reading is measured on the same database (paper settings, tolerance 0.01 m, q0 = zeros,
 solve ``i`` seeded ``i`` as in Table 1):
 
 * the sweep order: tip to base (ours) or base to tip (``ccd_order="base-first"``);
@@ -77,7 +77,7 @@ def _scara_row(
 ) -> tuple[dict, np.ndarray]:
     """Traced solves on every target (iterations, joint updates), untimed; times from
     untraced ``solve()`` calls on ``timed_idx``. Returns the row and the iterations."""
-    paper = SETTINGS["paper-only"]
+    paper = SETTINGS["paper"]
     n = len(db)
     iters = np.zeros(n, dtype=np.int64)
     updates = np.zeros(n, dtype=np.int64)
@@ -185,7 +185,7 @@ def run_ccd_variants(
         "scara_settings": {
             "database": db.describe(),
             "tolerance_m": SCARA_TOL,
-            "settings": "paper-only (refine off, paper's passes), position only, q0 = zeros",
+            "settings": "paper (refine off, paper's passes), position only, q0 = zeros",
             "iterations": "solve() per target with seed = target index, as Table 1",
             "joint_updates": "joint turns until the first configuration within tolerance, "
             "from trace='joint', over all attempts",
@@ -242,7 +242,8 @@ def format_ccd_variants(data: dict) -> str:
             ],
             rows,
             f"CCD variants against the paper's Table 1 (FABRIK 6.95, CCD 11.66 mean iterations): "
-            f"SCARA, {db['n']} targets (seed {db['seed']}), tol 0.01 m, paper-only, q0 = zeros",
+            f"SCARA, {db['n']} targets (seed {db['seed']}), tol 0.01 m, the paper's method, "
+            "q0 = zeros",
         ),
         "it.: iterations as the solver counts them (FABRIK: forward + backward pass; CCD: one "
         "sweep). joint upd.: single joint turns until the first configuration within 0.01 m "

@@ -28,9 +28,13 @@ def qmul(a0, a1, a2, a3, b0, b1, b2, b3):
 @kernel
 def dqmul(a, b, out):
     """``out = a (.) b`` for ``(8,)`` dual quaternions (eq. 7); ``out`` must not alias them."""
-    r = qmul(a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3])
-    d1 = qmul(a[0], a[1], a[2], a[3], b[4], b[5], b[6], b[7])
-    d2 = qmul(a[4], a[5], a[6], a[7], b[0], b[1], b[2], b[3])
+    a0, a1, a2, a3 = float(a[0]), float(a[1]), float(a[2]), float(a[3])  # see fk on float()
+    a4, a5, a6, a7 = float(a[4]), float(a[5]), float(a[6]), float(a[7])
+    b0, b1, b2, b3 = float(b[0]), float(b[1]), float(b[2]), float(b[3])
+    b4, b5, b6, b7 = float(b[4]), float(b[5]), float(b[6]), float(b[7])
+    r = qmul(a0, a1, a2, a3, b0, b1, b2, b3)
+    d1 = qmul(a0, a1, a2, a3, b4, b5, b6, b7)
+    d2 = qmul(a4, a5, a6, a7, b0, b1, b2, b3)
     for k in range(4):
         out[k] = r[k]
         out[4 + k] = d1[k] + d2[k]
@@ -46,7 +50,8 @@ def dqconj(a, out):
 @kernel
 def translation(a):
     """The translation ``t = 2 q_d q_r*`` (eq. 16) of a unit DQ ``(8,)``, as a 3-tuple."""
-    t = qmul(a[4], a[5], a[6], a[7], a[0], -a[1], -a[2], -a[3])
+    t = qmul(float(a[4]), float(a[5]), float(a[6]), float(a[7]),
+             float(a[0]), -float(a[1]), -float(a[2]), -float(a[3]))  # fmt: skip
     return 2.0 * t[1], 2.0 * t[2], 2.0 * t[3]
 
 
@@ -74,6 +79,8 @@ def cross(a0, a1, a2, b0, b1, b2):
 @kernel
 def qrotate(w, u0, u1, u2, v0, v1, v2):
     """The vector ``v`` rotated by the unit quaternion ``(w, u)``: ``q v q*``."""
+    w, u0, u1, u2 = float(w), float(u0), float(u1), float(u2)  # see fk on float()
+    v0, v1, v2 = float(v0), float(v1), float(v2)
     t0, t1, t2 = cross(u0, u1, u2, v0, v1, v2)
     t0, t1, t2 = 2.0 * t0, 2.0 * t1, 2.0 * t2
     c0, c1, c2 = cross(u0, u1, u2, t0, t1, t2)
@@ -83,7 +90,7 @@ def qrotate(w, u0, u1, u2, v0, v1, v2):
 @kernel
 def quat_matrix(q, m):
     """``m (3, 3)`` = the rotation matrix of the unit quaternion ``q[:4]`` (columns: axes)."""
-    w, x, y, z = q[0], q[1], q[2], q[3]
+    w, x, y, z = float(q[0]), float(q[1]), float(q[2]), float(q[3])  # see fk on float()
     m[0, 0] = 1 - 2 * (y * y + z * z)
     m[0, 1] = 2 * (x * y - w * z)
     m[0, 2] = 2 * (x * z + w * y)
@@ -104,26 +111,29 @@ def fk(z, axes, offsets, frames):
     ``[cos(theta/2), d sin(theta/2)]`` (eq. 15) with ``z[j] = cos + i sin`` of the half
     angle, ``d`` the joint's axis in its own frame; the tip is ``Q_0^{n-1} offset_n``.
     """
+    # float(): plain Python computes on Python floats several times faster than on numpy's
+    # scalars; compiled, it changes nothing.
     n = z.shape[0]
+    a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = 0.0  # Q_0^{j-1}
     for j in range(n):
-        r0 = z[j].real
-        s = z[j].imag
-        r1, r2, r3 = s * axes[j, 0], s * axes[j, 1], s * axes[j, 2]
+        r0 = float(z[j].real)
+        s = float(z[j].imag)
+        r1, r2, r3 = s * float(axes[j, 0]), s * float(axes[j, 1]), s * float(axes[j, 2])
         o = offsets[j]
-        b0, b1, b2, b3 = qmul(o[0], o[1], o[2], o[3], r0, r1, r2, r3)
-        b4, b5, b6, b7 = qmul(o[4], o[5], o[6], o[7], r0, r1, r2, r3)
+        o0, o1, o2, o3 = float(o[0]), float(o[1]), float(o[2]), float(o[3])
+        o4, o5, o6, o7 = float(o[4]), float(o[5]), float(o[6]), float(o[7])
+        b0, b1, b2, b3 = qmul(o0, o1, o2, o3, r0, r1, r2, r3)
+        b4, b5, b6, b7 = qmul(o4, o5, o6, o7, r0, r1, r2, r3)
+        if j > 0:  # Q_0^j = Q_0^{j-1} (offset_j rot_j), eq. (7)
+            r = qmul(a0, a1, a2, a3, b0, b1, b2, b3)
+            d1 = qmul(a0, a1, a2, a3, b4, b5, b6, b7)
+            d2 = qmul(a4, a5, a6, a7, b0, b1, b2, b3)
+            b0, b1, b2, b3 = r
+            b4, b5, b6, b7 = d1[0] + d2[0], d1[1] + d2[1], d1[2] + d2[2], d1[3] + d2[3]
         out = frames[j]
-        if j == 0:
-            out[0], out[1], out[2], out[3] = b0, b1, b2, b3
-            out[4], out[5], out[6], out[7] = b4, b5, b6, b7
-        else:
-            a = frames[j - 1]
-            r = qmul(a[0], a[1], a[2], a[3], b0, b1, b2, b3)
-            d1 = qmul(a[0], a[1], a[2], a[3], b4, b5, b6, b7)
-            d2 = qmul(a[4], a[5], a[6], a[7], b0, b1, b2, b3)
-            for k in range(4):
-                out[k] = r[k]
-                out[4 + k] = d1[k] + d2[k]
+        out[0], out[1], out[2], out[3] = b0, b1, b2, b3
+        out[4], out[5], out[6], out[7] = b4, b5, b6, b7
+        a0, a1, a2, a3, a4, a5, a6, a7 = b0, b1, b2, b3, b4, b5, b6, b7
     dqmul(frames[n - 1], offsets[n], frames[n])
 
 

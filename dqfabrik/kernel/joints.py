@@ -40,9 +40,9 @@ def aim(o0, o1, o2, a0, a1, a2, src, dst, lo, hi):
     """
     m00 = m01 = m02 = m10 = m11 = m12 = m20 = m21 = m22 = 0.0
     size = 0.0
-    for k in range(lo, hi):
-        p0, p1, p2 = src[k, 0] - o0, src[k, 1] - o1, src[k, 2] - o2
-        d0, d1, d2 = dst[k, 0] - o0, dst[k, 1] - o1, dst[k, 2] - o2
+    for k in range(lo, hi):  # float(): see algebra.fk
+        p0, p1, p2 = float(src[k, 0]) - o0, float(src[k, 1]) - o1, float(src[k, 2]) - o2
+        d0, d1, d2 = float(dst[k, 0]) - o0, float(dst[k, 1]) - o1, float(dst[k, 2]) - o2
         m00 += p0 * d0
         m01 += p0 * d1
         m02 += p0 * d2
@@ -188,11 +188,14 @@ def turn_matrix(a0, a1, a2, h, m):
 @kernel
 def turn_rows(m, o0, o1, o2, pts, lo, hi):
     """Rows ``lo..hi`` of ``pts`` turned by ``m`` about the point ``o``: ``o + m (p - o)``."""
+    m00, m01, m02 = float(m[0, 0]), float(m[0, 1]), float(m[0, 2])  # float(): see algebra.fk
+    m10, m11, m12 = float(m[1, 0]), float(m[1, 1]), float(m[1, 2])
+    m20, m21, m22 = float(m[2, 0]), float(m[2, 1]), float(m[2, 2])
     for k in range(lo, hi):
-        p0, p1, p2 = pts[k, 0] - o0, pts[k, 1] - o1, pts[k, 2] - o2
-        pts[k, 0] = p0 * m[0, 0] + p1 * m[0, 1] + p2 * m[0, 2] + o0
-        pts[k, 1] = p0 * m[1, 0] + p1 * m[1, 1] + p2 * m[1, 2] + o1
-        pts[k, 2] = p0 * m[2, 0] + p1 * m[2, 1] + p2 * m[2, 2] + o2
+        p0, p1, p2 = float(pts[k, 0]) - o0, float(pts[k, 1]) - o1, float(pts[k, 2]) - o2
+        pts[k, 0] = p0 * m00 + p1 * m01 + p2 * m02 + o0
+        pts[k, 1] = p0 * m10 + p1 * m11 + p2 * m12 + o1
+        pts[k, 2] = p0 * m20 + p1 * m21 + p2 * m22 + o2
 
 
 @kernel

@@ -107,10 +107,11 @@ def damped_step(jac, res, lam, rows, n, a, y, step):
             else:
                 a[r, c] = lam if r - rows == c else 0.0
         y[r] = res[r] if r < rows else 0.0
-    for k in range(n):
+    for k in range(n):  # float(): see algebra.fk
         norm = 0.0
         for r in range(k, size):
-            norm += a[r, k] * a[r, k]
+            v = float(a[r, k])
+            norm += v * v
         norm = math.sqrt(norm)
         if norm == 0.0:
             continue
@@ -118,23 +119,24 @@ def damped_step(jac, res, lam, rows, n, a, y, step):
         a[k, k] -= alpha  # the Householder vector v is a[k:, k] now
         vv = 0.0
         for r in range(k, size):
-            vv += a[r, k] * a[r, k]
+            v = float(a[r, k])
+            vv += v * v
         for c in range(k + 1, n):
             dot = 0.0
             for r in range(k, size):
-                dot += a[r, k] * a[r, c]
+                dot += float(a[r, k]) * float(a[r, c])
             f = 2.0 * dot / vv
             for r in range(k, size):
-                a[r, c] -= f * a[r, k]
+                a[r, c] = float(a[r, c]) - f * float(a[r, k])
         dot = 0.0
         for r in range(k, size):
-            dot += a[r, k] * y[r]
+            dot += float(a[r, k]) * float(y[r])
         f = 2.0 * dot / vv
         for r in range(k, size):
-            y[r] -= f * a[r, k]
+            y[r] = float(y[r]) - f * float(a[r, k])
         a[k, k] = alpha
     for c in range(n - 1, -1, -1):
-        acc = y[c]
+        acc = float(y[c])
         for cc in range(c + 1, n):
-            acc -= a[c, cc] * step[cc]
-        step[c] = acc / a[c, c]
+            acc -= float(a[c, cc]) * float(step[cc])
+        step[c] = acc / float(a[c, c])
