@@ -29,7 +29,7 @@ __all__ = [
     "stage_kind",
 ]
 
-METHODS = tuple(m.value for m in Method)
+METHODS = (Method.FABRIK.value, Method.CCD.value)  # the two the paper compares
 METHOD_LABELS = {Method.FABRIK.value: "FABRIK", Method.CCD.value: "CCD"}
 METHOD_COLORS = {Method.FABRIK.value: (31, 119, 180), Method.CCD.value: (214, 39, 40)}
 """RGB per method: robots overlaid in compare mode, trails, plot curves."""

@@ -10,6 +10,7 @@ from .chain import Chain
 from .errors import DQFabrikError
 from .kernel import compile_status, warmup
 from .options import DEFAULT, PAPER, Method, Options, Stage
+from .points import point_fabrik
 from .result import BatchResult, IKResult, Trace
 from .solver import solve, solve_batch
 
@@ -26,6 +27,7 @@ __all__ = [
     "Trace",
     "compile_status",
     "dq",
+    "point_fabrik",
     "robots",
     "solve",
     "solve_batch",

@@ -37,6 +37,14 @@ class Method(str, enum.Enum):
 
     FABRIK = "fabrik"  # Dual Quaternion FABRIK (the paper's Algorithm 1 and 2)
     CCD = "ccd"  # Dual Quaternion cyclic coordinate descent (the paper's baseline)
+    DLS = "dls"  # damped least squares (Levenberg-Marquardt), the refine stage as a method
+    PSEUDO_INVERSE = "pseudo-inverse"  # Newton-Raphson with the Jacobian's pseudo-inverse
+    JACOBIAN_TRANSPOSE = "jacobian-transpose"  # gradient steps along J^T r
+
+    @property
+    def code(self) -> int:
+        """The kernel's code of this method (its position in this enum)."""
+        return list(Method).index(self)
 
 
 class CcdOrder(str, enum.Enum):
@@ -65,6 +73,7 @@ class Stage(str, enum.Enum):
     SWEEP = "sweep"  # a CCD sweep
     REFINE = "refine"  # a damped least-squares step (beyond the paper)
     RESTART = "restart"  # a new attempt's start
+    STEP = "step"  # a Jacobian method's step
 
     @property
     def code(self) -> int:
@@ -120,14 +129,15 @@ class Options:
     """How to solve (every field has a default; see :data:`PAPER` and :data:`DEFAULT`).
 
     Attributes:
-        method: ``"fabrik"`` or ``"ccd"`` (:class:`Method`).
+        method: ``"fabrik"``, ``"ccd"``, or a Jacobian method: ``"dls"``,
+            ``"pseudo-inverse"``, ``"jacobian-transpose"`` (:class:`Method`).
         orientation: control the orientation too, when the target has one.
         limits: keep every joint inside its limits.
         tol: position tolerance (m), > 0.
         orientation_tol: orientation tolerance (rad), in ``(0, pi]``.
         max_iter: iteration budget over all attempts (an integer >= 0).
-        refine: beyond the paper: polish with damped least squares when the method slows
-            down or stalls (trace stage ``"refine"``).
+        refine: beyond the paper: polish with damped least squares when FABRIK or CCD slows
+            down or stalls (trace stage ``"refine"``); the Jacobian methods ignore it.
         fold_orientation: beyond the paper (FABRIK): carry the target frame through both
             stages (``"forward-pose"``, ``"backward-pose"``), every joint taking part, before
             Algorithm 2; False: the paper's position passes, grouped by direction of

@@ -24,7 +24,8 @@ class Trace:
         stage: ``(S,)`` strings: ``"start"``; FABRIK's ``"forward"``, ``"backward"`` and
             ``"orientation"`` (the paper's Algorithm 1 and 2), or ``"forward-pose"`` and
             ``"backward-pose"`` when the target's frame is carried through both stages
-            (``fold_orientation``, beyond the paper); CCD's ``"sweep"``; ``"refine"`` (the
+            (``fold_orientation``, beyond the paper); CCD's ``"sweep"``; a Jacobian method's
+            ``"step"``; ``"refine"`` (the
             optional polish, beyond the paper); ``"restart"`` (a new attempt's start). A
             ``trace="joint"`` trace has the same names, one row per joint turn inside a stage.
         attempt: ``(S,)`` which attempt (0 = from ``q0``, then seeded restarts).
@@ -55,6 +56,8 @@ class Trace:
             least-squares aim over all the points the joint carries, so it aims this point
             exactly only when it is the one point (CCD without orientation). NaN where
             ``joint`` is -1.
+        damping: ``(S,)`` the damping (m) a damped least-squares row used (``"refine"``
+            rows, and the ``"dls"`` method's ``"step"`` rows), NaN elsewhere.
     """
 
     frames: np.ndarray
@@ -69,6 +72,7 @@ class Trace:
     joint: np.ndarray | None = None
     turn: np.ndarray | None = None
     aim: np.ndarray | None = None
+    damping: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         # A trace built without the joint-level fields (a stage trace) gets them empty.
@@ -79,6 +83,8 @@ class Trace:
             object.__setattr__(self, "turn", np.full(n, np.nan))
         if self.aim is None:
             object.__setattr__(self, "aim", np.full((n, 2, 3), np.nan))
+        if self.damping is None:
+            object.__setattr__(self, "damping", np.full(n, np.nan))
 
     def __len__(self) -> int:
         return int(self.iteration.shape[0])

@@ -187,6 +187,8 @@ def _trace_rows(tb, st, opt: Options, mode: int, dof: int) -> int:
         return 0
     if opt.method == Method.CCD.value:
         per_it = dof if mode == 2 else 1
+    elif opt.method != Method.FABRIK.value:  # a Jacobian method: a row per step
+        per_it = 1
     else:
         joints = int(tb.passes[:, 0].sum())
         per_pass = 2 * len(tb.passes) + (2 * joints if mode == 2 else 0)
@@ -270,7 +272,7 @@ def solve(
 
 
 def _trace(tr: tuple, rows: int, answer: int) -> Trace:
-    frames, base, ints, err, q, turn, aim = tr
+    frames, base, ints, err, q, turn, aim, damping = tr
     return Trace(
         frames=frames[:rows].copy(),
         base=base[:rows].copy(),
@@ -284,6 +286,7 @@ def _trace(tr: tuple, rows: int, answer: int) -> Trace:
         joint=ints[:rows, 3].copy(),
         turn=turn[:rows].copy(),
         aim=aim[:rows].copy(),
+        damping=damping[:rows].copy(),
     )
 
 

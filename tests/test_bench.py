@@ -342,7 +342,7 @@ def test_rates_rows_fields_and_ranges():
     for row in rows:
         assert 0.0 <= row["success_rate"] <= 1.0
         assert row["mean_iterations"] >= 0 and row["median_ms_per_solve"] > 0
-    assert {r["settings"] for r in rows} == {"default", "paper", "no refine"}
+    assert {r["settings"] for r in rows} == {"default", "paper", "no refine", "jacobian"}
     text = format_rates(data)
     assert "puma560" in text and "default settings" in text
 

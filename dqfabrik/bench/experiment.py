@@ -57,7 +57,7 @@ __all__ = [
     "write_csv",
 ]
 
-METHODS = tuple(m.value for m in Method)
+METHODS = (Method.FABRIK.value, Method.CCD.value)  # the two the paper compares
 TARGET_KINDS = ("auto", "rings", "random")
 _CSV_MAGIC = "# dqfabrik experiment "
 _RUN_FIELDS = (

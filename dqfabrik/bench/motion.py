@@ -34,7 +34,7 @@ MOTION_ARMS = ("puma560", "kuka_kr_z5", "ur5", "iiwa7")
 SCARA_TOL = 0.01  # m
 ARM_TOL = 1e-3  # m
 ARM_ORIENTATION_TOL = 1e-3  # rad
-METHODS = tuple(m.value for m in Method)
+METHODS = (Method.FABRIK.value, Method.CCD.value)  # the two the paper compares
 
 
 class _Quiet:

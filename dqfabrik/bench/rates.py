@@ -34,6 +34,12 @@ RATE_ROWS: tuple[tuple[str, str, str, dict], ...] = (
     ("fabrik", "pose", "paper", {"refine": False, "fold_orientation": False}),
     ("ccd", "position", "no refine", {"refine": False}),
     ("ccd", "pose", "no refine", {"refine": False}),
+    ("dls", "position", "jacobian", {}),
+    ("dls", "pose", "jacobian", {}),
+    ("pseudo-inverse", "position", "jacobian", {}),
+    ("pseudo-inverse", "pose", "jacobian", {}),
+    ("jacobian-transpose", "position", "jacobian", {}),
+    ("jacobian-transpose", "pose", "jacobian", {}),
 )
 """(method, targets, settings label, solver options) for each row."""
 
@@ -88,8 +94,9 @@ def run_rates(
 def format_rates(data: dict) -> str:
     """One table per settings group: success / mean iterations / median ms per robot."""
     out = []
-    for group in ("default", "paper / no refine"):
-        wanted = ("default",) if group == "default" else ("paper", "no refine")
+    groups = {"default": ("default",), "paper / no refine": ("paper", "no refine"),
+              "Jacobian methods": ("jacobian",)}  # fmt: skip
+    for group, wanted in groups.items():
         header = ["robot"]
         table = []
         for name, rows in data["robots"].items():

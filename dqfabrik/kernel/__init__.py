@@ -30,11 +30,13 @@ import time
 
 import numpy as np
 
-from . import driver
+from . import driver, point_fabrik  # noqa: F401 - every kernel module, so build() sees them
+from ._compile import plain_entries
 from .layout import Settings, Tables, trace_arrays
 
 __all__ = ["compile_status", "solve_many", "solve_one", "warmup"]
 
+_PLAIN = plain_entries()
 _lock = threading.Lock()
 _thread: threading.Thread | None = None
 _entries: dict | None = None
@@ -116,7 +118,17 @@ def _entry(name: str, compiled: bool | None):
         use = compiled and warmup(block=True)
     if use:
         return _entries[name], True
-    return getattr(driver, name), False
+    return _PLAIN[name], False
+
+
+def call(name: str, *args: object, compiled: bool | None = None) -> tuple[object, bool]:
+    """The kernel entry point ``name`` called with ``args``; returns its result and whether
+    the compiled kernel ran it (``compiled`` as for :func:`solve_one`)."""
+    fn, use = _entry(name, compiled)
+    if use:
+        return _call(fn, args), True
+    with np.errstate(all="ignore"):
+        return fn(*args), False
 
 
 def solve_one(

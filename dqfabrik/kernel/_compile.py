@@ -17,7 +17,7 @@ import types
 from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["build", "kernel", "prange", "source_hash"]
+__all__ = ["build", "kernel", "plain_entries", "prange", "source_hash"]
 
 prange = range
 """``range`` in plain Python; numba's parallel range in the compiled kernel."""
@@ -38,6 +38,11 @@ def kernel(func: Callable | None = None, *, entry: bool = False, parallel: bool 
         return f
 
     return mark if func is None else mark(func)
+
+
+def plain_entries() -> dict[str, Callable]:
+    """The entry points as plain Python functions, by name."""
+    return {f.__name__: f for f in _KERNELS if f._kernel["entry"]}
 
 
 def source_hash() -> str:

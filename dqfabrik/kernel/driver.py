@@ -35,11 +35,12 @@ from .fabrik import fabrik_iteration
 from .joints import angle_of, clamp, pair_of
 from .layout import Scratch, TraceCtx
 from .random import target_key, uniform
-from .refine import refine_step
+from .refine import pseudo_inverse_step, refine_step, transpose_step
 from .targets import OK, parse_target
-from .trace import REFINE, RESTART, START, step_row
+from .trace import REFINE, RESTART, START, STEP, set_damping, step_row
 
-FABRIK, CCD = 0, 1
+FABRIK, CCD, DLS, PSEUDO_INVERSE, JACOBIAN_TRANSPOSE = 0, 1, 2, 3, 4
+"""Method codes (:class:`dqfabrik.options.Method` in order)."""
 
 
 @kernel
@@ -117,10 +118,21 @@ def solve_core(tb, st, raw, q0, seed, tr, qout, limout, stats, errs, ws):
         if refining:
             lam = refine_step(z, tgt, lam, tb, st, ws)
             step_row(tc, REFINE, frames, ws.ident, z)
+            set_damping(tc, lam)
         elif st.method == FABRIK:
             fabrik_iteration(z, tgt, tb, st, ws, tc)
-        else:
+        elif st.method == CCD:
             ccd_sweep(z, tgt, tb, st, ws, tc)
+        else:  # the Jacobian methods
+            if st.method == DLS:
+                lam = refine_step(z, tgt, lam, tb, st, ws)
+            elif st.method == PSEUDO_INVERSE:
+                pseudo_inverse_step(z, tgt, tb, st, ws)
+            else:
+                transpose_step(z, tgt, tb, st, ws)
+            step_row(tc, STEP, frames, ws.ident, z)
+            if st.method == DLS:
+                set_damping(tc, lam)
         iters += 1
 
         # Post-iteration (lines 1.53-1.56): the error, the answer so far, stalls, refine.
@@ -136,7 +148,7 @@ def solve_core(tb, st, raw, q0, seed, tr, qout, limout, stats, errs, ws):
         stall = 0 if improved else stall + 1
         slow = slow + 1 if sc > st.slow_ratio * prev_score else 0
         prev_score = sc
-        if st.refine and not refining and not done:
+        if st.refine and st.method <= CCD and not refining and not done:
             if sc < st.refine_near or slow >= st.slow_patience or stall >= st.patience:
                 refining = True
                 lam = st.refine_damping

@@ -94,11 +94,12 @@ def forward_stage(z, tgt, joints, folded, tb, st, ws, tc):
         tt, ft = translation(tgt), translation(tip)
         set_translation(tt[0] - ft[0], tt[1] - ft[1], tt[2] - ft[2], move)
     mt = translation(move)
+    w, x, y, z_ = float(move[0]), float(move[1]), float(move[2]), float(move[3])  # see fk
     for r in range(n + 8):
-        v = qrotate(move[0], move[1], move[2], move[3], old[r, 0], old[r, 1], old[r, 2])
+        v = qrotate(w, x, y, z_, old[r, 0], old[r, 1], old[r, 2])
         pts[r, 0], pts[r, 1], pts[r, 2] = v[0] + mt[0], v[1] + mt[1], v[2] + mt[2]
     for j in range(n):
-        v = qrotate(move[0], move[1], move[2], move[3], axes_b[j, 0], axes_b[j, 1], axes_b[j, 2])
+        v = qrotate(w, x, y, z_, axes_b[j, 0], axes_b[j, 1], axes_b[j, 2])
         axes_b[j, 0], axes_b[j, 1], axes_b[j, 2] = v[0], v[1], v[2]
     dqmul(move, tip, ws.tmp)  # the hanging chain's tip, fixed for the stage
     if tc.mode == 2:  # the chain put on the target (eq. 21), before any joint turns

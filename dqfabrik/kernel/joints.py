@@ -38,6 +38,7 @@ def aim(o0, o1, o2, a0, a1, a2, src, dst, lo, hi):
     ``AIM_REL`` of the points' sizes, or zero), or the line vectors are exactly antiparallel
     with nothing else to decide, the joint keeps its angle: the identity.
     """
+    o0, o1, o2, a0, a1, a2 = float(o0), float(o1), float(o2), float(a0), float(a1), float(a2)
     m00 = m01 = m02 = m10 = m11 = m12 = m20 = m21 = m22 = 0.0
     size = 0.0
     for k in range(lo, hi):  # float(): see algebra.fk
@@ -84,7 +85,8 @@ def half_angle(c, s, size):
 @kernel
 def cmul(a, b):
     """The product of two complex numbers (half-angle pairs compose by it)."""
-    return complex(a.real * b.real - a.imag * b.imag, a.real * b.imag + a.imag * b.real)
+    ar, ai, br, bi = float(a.real), float(a.imag), float(b.real), float(b.imag)  # see fk
+    return complex(ar * br - ai * bi, ar * bi + ai * br)
 
 
 @kernel
@@ -171,8 +173,10 @@ def turn_matrix(a0, a1, a2, h, m):
     The real part ``[h0, h1 a]`` of the zero-pitch screw DQ about the joint's axis line, as a
     matrix (products only), so that one matrix turns all the points a joint carries.
     """
-    c = h.real * h.real - h.imag * h.imag
-    s = 2.0 * h.real * h.imag
+    a0, a1, a2 = float(a0), float(a1), float(a2)  # see algebra.fk on float()
+    hr, hi = float(h.real), float(h.imag)
+    c = hr * hr - hi * hi
+    s = 2.0 * hr * hi
     k = 1.0 - c
     m[0, 0] = c + k * a0 * a0
     m[0, 1] = -s * a2 + k * a0 * a1
@@ -188,7 +192,8 @@ def turn_matrix(a0, a1, a2, h, m):
 @kernel
 def turn_rows(m, o0, o1, o2, pts, lo, hi):
     """Rows ``lo..hi`` of ``pts`` turned by ``m`` about the point ``o``: ``o + m (p - o)``."""
-    m00, m01, m02 = float(m[0, 0]), float(m[0, 1]), float(m[0, 2])  # float(): see algebra.fk
+    o0, o1, o2 = float(o0), float(o1), float(o2)  # float(): see algebra.fk
+    m00, m01, m02 = float(m[0, 0]), float(m[0, 1]), float(m[0, 2])
     m10, m11, m12 = float(m[1, 0]), float(m[1, 1]), float(m[1, 2])
     m20, m21, m22 = float(m[2, 0]), float(m[2, 1]), float(m[2, 2])
     for k in range(lo, hi):

@@ -66,4 +66,5 @@ def trace_arrays(rows: int, dof: int) -> tuple:
         np.empty((rows, dof)),
         np.empty(rows),
         np.empty((max(rows, 1), 2, 3)),  # row 0 doubles as the "no aim" placeholder
+        np.empty(rows),
     )

@@ -1,4 +1,8 @@
-"""The optional ``refine`` stage (beyond the paper): damped least squares on the whole chain.
+"""The Jacobian methods on the whole chain: the ``refine`` stage (beyond the paper) and the
+``"dls"``, ``"pseudo-inverse"`` and ``"jacobian-transpose"`` methods (the paper's "Inverse
+Jacobian" family), sharing one Jacobian, one residual and one damped least-squares solve.
+
+Refine:
 
 FABRIK and CCD move one joint at a time, so near a solution they close the error by a roughly
 constant factor per iteration, and with orientation the position and orientation passes can
@@ -23,22 +27,90 @@ from .joints import clamp, cmul, limit_side
 @kernel
 def refine_step(z, tgt, lam, tb, st, ws):
     """One damped least-squares step on ``z (dof,)`` with damping ``lam`` (m); returns the
-    next damping. Leaves the frames in ``ws.frames``.
+    next damping. Leaves the frames in ``ws.frames``. This is the ``refine`` stage and the
+    ``"dls"`` method.
 
     The step is ``J^T (J J^T + lam^2 I)^-1 r`` for the tip's geometric Jacobian ``J`` (base
     frame) and pose residual ``r``; joints on a limit that the step would push further are
-    held. It is taken only if it lowers the cost (``lam`` then shrinks), else ``lam`` grows.
-    The smallest damping is ``min_damping``, or ``residual_damping`` times the pose error if
-    larger: a step along a direction the arm can barely move in grows as residual / lam^2 and
-    is mostly rounding noise far from the target.
+    held. It is taken only if it lowers the cost (``lam`` then shrinks), else ``lam`` grows
+    (Levenberg-Marquardt). The smallest damping is ``min_damping``, or ``residual_damping``
+    times the pose error if larger: a step along a direction the arm can barely move in grows
+    as residual / lam^2 and is mostly rounding noise far from the target.
     """
+    cost, rows = jacobian(z, tgt, tb, st, ws)
+    least_squares_step(z, lam, rows, tb, ws)
+    trial_pose(z, tb, ws)
+    if weighted_cost(ws.trial_frames, tgt, st.scale, st.orientation) < cost * (
+        1.0 - st.accept_margin
+    ):
+        accept(z, ws)
+        lam = lam * 0.3
+    else:
+        lam = lam * 4.0
+    return min(max(lam, max(st.min_damping, st.residual_damping * math.sqrt(cost))), 1e3)
+
+
+@kernel
+def pseudo_inverse_step(z, tgt, tb, st, ws):
+    """One step of the pseudo-inverse (Newton-Raphson) method: ``J^+ r``, always taken.
+
+    ``J^+`` is computed as the damped step with a damping of ``PINV_DAMPING`` (1 um): the
+    pseudo-inverse away from singular configurations, and finite at them, where the
+    undamped method's step would be unbounded. Each joint's step is capped at 0.5 rad and
+    clamped to its limits, as in the refine stage.
+    """
+    _, rows = jacobian(z, tgt, tb, st, ws)
+    least_squares_step(z, PINV_DAMPING, rows, tb, ws)
+    trial_pose(z, tb, ws)
+    accept(z, ws)
+
+
+@kernel
+def transpose_step(z, tgt, tb, st, ws):
+    """One step of the Jacobian-transpose method: ``alpha J^T r``, always taken, with the step
+    length ``alpha = (r . J J^T r) / |J J^T r|^2`` that minimises the linearised error along
+    ``J^T r`` (Buss 2004). Caps and limits as in the refine stage."""
     n = z.shape[0]
-    jac, res, step, m = ws.jac, ws.res, ws.step, ws.m
+    _, rows = jacobian(z, tgt, tb, st, ws)
+    jac, res, step = ws.jac, ws.res, ws.step
+    for j in range(n):
+        g = 0.0
+        for i in range(rows):
+            g += float(jac[i, j]) * float(res[i])
+        step[j] = g
+    num = 0.0
+    den = 0.0
+    for i in range(rows):
+        jg = 0.0
+        for j in range(n):
+            jg += float(jac[i, j]) * float(step[j])
+        num += float(res[i]) * jg
+        den += jg * jg
+    alpha = num / den if den > 1e-300 else 0.0
+    for j in range(n):
+        step[j] = alpha * step[j]
+    trial_pose(z, tb, ws)
+    accept(z, ws)
+
+
+PINV_DAMPING = 1e-6
+"""m: the pseudo-inverse method's damping, negligible beside any link length."""
+
+
+@kernel
+def jacobian(z, tgt, tb, st, ws):
+    """The tip's geometric Jacobian ``ws.jac (6, dof)`` (linear ``a x (tip - o)``; angular
+    ``a`` times ``scale``) and pose residual ``ws.res`` (position error; rotation vector of
+    tip -> target, approximately, times ``scale``) in the base frame, with the frames in
+    ``ws.frames``. Returns the weighted cost and how many rows count (6 with orientation,
+    else 3)."""
+    n = z.shape[0]
+    jac, res, m = ws.jac, ws.res, ws.m
     fk(z, tb.axes, tb.offsets, ws.frames)
     cost = weighted_cost(ws.frames, tgt, st.scale, st.orientation)
     points(ws.frames, tb.axes, st.scale, ws.pts, ws.axes_b, m)
     tip0, tip1, tip2 = ws.pts[4 + n, 0], ws.pts[4 + n, 1], ws.pts[4 + n, 2]
-    for j in range(n):  # the Jacobian: linear a x (tip - o), angular a (times scale)
+    for j in range(n):
         a0, a1, a2 = ws.axes_b[j, 0], ws.axes_b[j, 1], ws.axes_b[j, 2]
         lin = cross(a0, a1, a2, tip0 - ws.pts[4 + j, 0], tip1 - ws.pts[4 + j, 1],
                     tip2 - ws.pts[4 + j, 2])  # fmt: skip
@@ -52,7 +124,15 @@ def refine_step(z, tgt, lam, tb, st, ws):
     sign = -1.0 if rq[0] < 0 else 1.0
     for i in range(3):
         res[3 + i] = 2.0 * sign * rq[1 + i] * st.scale
-    rows = 6 if st.orientation else 3
+    return cost, 6 if st.orientation else 3
+
+
+@kernel
+def least_squares_step(z, lam, rows, tb, ws):
+    """``ws.step``: the damped least-squares step for ``ws.jac``, ``ws.res``; joints on a
+    limit that it would push further are held and the step solved again without them."""
+    n = z.shape[0]
+    jac, res, step = ws.jac, ws.res, ws.step
     damped_step(jac, res, lam, rows, n, ws.lin_a, ws.lin_y, step)
     any_blocked = False
     for j in range(n):
@@ -66,21 +146,27 @@ def refine_step(z, tgt, lam, tb, st, ws):
         for j in range(n):
             if ws.blocked[j]:
                 step[j] = 0.0
+
+
+@kernel
+def trial_pose(z, tb, ws):
+    """``ws.trial``: ``z`` turned by ``ws.step`` (rad, each capped at 0.5), clamped to the
+    limits; ``ws.trial_frames`` its frames. A turn of ``dq`` is the unit pair
+    ``(1, dq/2) / |.|``: no trigonometry."""
+    n = z.shape[0]
     for j in range(n):
-        s = min(max(step[j], -0.5), 0.5)
+        s = min(max(ws.step[j], -0.5), 0.5)
         r = math.sqrt(1.0 + 0.25 * s * s)
         ws.trial[j] = clamp(cmul(z[j], complex(1.0 / r, 0.5 * s / r)), j, tb.lim)
     fk(ws.trial, tb.axes, tb.offsets, ws.trial_frames)
-    if weighted_cost(ws.trial_frames, tgt, st.scale, st.orientation) < cost * (
-        1.0 - st.accept_margin
-    ):
-        for j in range(n):
-            z[j] = ws.trial[j]
-        copy_rows(ws.trial_frames, ws.frames)
-        lam = lam * 0.3
-    else:
-        lam = lam * 4.0
-    return min(max(lam, max(st.min_damping, st.residual_damping * math.sqrt(cost))), 1e3)
+
+
+@kernel
+def accept(z, ws):
+    """Take the trial: ``z`` and ``ws.frames`` become ``ws.trial`` and its frames."""
+    for j in range(z.shape[0]):
+        z[j] = ws.trial[j]
+    copy_rows(ws.trial_frames, ws.frames)
 
 
 @kernel

@@ -138,7 +138,7 @@ def settings_for(chain: Chain, opt: Options, orientation: bool, trace: int) -> S
     """The kernel's settings of ``opt`` on ``chain``; ``orientation``: whether it is controlled
     (the option, and a target that has one); ``trace``: 0, 1 (stages) or 2 (joints)."""
     return Settings(
-        method=0 if opt.method == Method.FABRIK.value else 1,
+        method=Method(opt.method).code,
         orientation=bool(orientation),
         fold=bool(opt.fold_orientation),
         refine=bool(opt.refine),

@@ -3,9 +3,9 @@
 The trace is a tuple of preallocated arrays with one row per step (``dqfabrik.result.Trace``
 names them): frames ``(R, dof + 1, 8)``, base pose ``(R, 8)``, integers ``(R, 4)``
 (iteration, stage code, attempt, joint), errors ``(R, 2)`` (m, rad), joint angles
-``(R, dof)``, turn ``(R,)`` (rad) and aimed points ``(R, 2, 3)``. Stage codes are
-:class:`dqfabrik.options.Stage`'s values. Rows past the arrays' end are not written
-(the caller sizes them for the budget).
+``(R, dof)``, turn ``(R,)`` (rad), aimed points ``(R, 2, 3)`` and damping ``(R,)`` (m).
+Stage codes are :class:`dqfabrik.options.Stage`'s positions. Rows past the arrays' end are
+not written (the caller sizes them for the budget).
 """
 
 from __future__ import annotations
@@ -19,8 +19,9 @@ from .joints import angle_of, turn_angle
 NO_TRACE, STAGES, JOINTS = 0, 1, 2
 """Trace modes: none, a row per stage (``trace=True``), a row per joint turn (``"joint"``)."""
 
-START, FORWARD, BACKWARD, ORIENTATION, FORWARD_POSE, BACKWARD_POSE, SWEEP, REFINE, RESTART = range(
-    9
+# Stage codes: the positions of dqfabrik.options.Stage's members (a test checks they agree).
+START, FORWARD, BACKWARD, ORIENTATION, FORWARD_POSE, BACKWARD_POSE, SWEEP, REFINE, RESTART, STEP = (
+    range(10)
 )
 
 
@@ -53,7 +54,7 @@ def step_row(tc, stage, frames, base, z):
 def write_row(tc, stage, frames, base, config, z, joint, turn, aim):
     """Append a row to ``tc.tr`` at ``tc.rows[0]`` (iteration ``tc.rows[1]``, attempt
     ``tc.rows[2]``)."""
-    t_frames, t_base, t_int, t_err, t_q, t_turn, t_aim = tc.tr
+    t_frames, t_base, t_int, t_err, t_q, t_turn, t_aim, t_damp = tc.tr
     nrow = tc.rows[0]
     if nrow >= t_int.shape[0]:
         return
@@ -76,7 +77,15 @@ def write_row(tc, stage, frames, base, config, z, joint, turn, aim):
     for k in range(2):
         for i in range(3):
             t_aim[nrow, k, i] = math.nan if joint < 0 else aim[k, i]
+    t_damp[nrow] = math.nan
     tc.rows[0] = nrow + 1
+
+
+@kernel
+def set_damping(tc, lam):
+    """The damping (m) of the step the last row records (refine and ``"dls"``)."""
+    if tc.mode != NO_TRACE and tc.rows[0] > 0:
+        tc.tr[7][tc.rows[0] - 1] = lam
 
 
 # A candidate point counts as aimable when it lies this far off the joint's axis: at least
