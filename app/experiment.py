@@ -135,7 +135,8 @@ class ExperimentRunner:
     ``on_progress(done, total, seconds)`` is called at most every :data:`PROGRESS_PERIOD` s
     (and at the end of each run); ``on_done(experiment, error)`` once per run, with the
     (possibly cancelled, partial) :class:`Experiment` or ``None`` and an error message. Both
-    run on the runner's thread and never for a run that :meth:`reset` superseded.
+    run on the runner's thread and never for a run that :meth:`reset` superseded. ``clock``
+    (seconds) times the run and its progress reports (a test gives one that it advances).
     """
 
     def __init__(
@@ -143,10 +144,12 @@ class ExperimentRunner:
         on_progress: Callable[[int, int, float], None] | None = None,
         on_done: Callable[[Experiment | None, str], None] | None = None,
         chunk: int = CHUNK,
+        clock: Callable[[], float] = time.perf_counter,
     ) -> None:
         self.on_progress = on_progress
         self.on_done = on_done
         self.chunk = int(chunk)
+        self.clock = clock
         self.result: Experiment | None = None
         self.error = ""
         self._lock = threading.Lock()
@@ -213,11 +216,11 @@ class ExperimentRunner:
         return run == self._run
 
     def _work(self, run, cancel, chain, n, kind, opts, seed, robot) -> None:
-        t0 = time.perf_counter()
+        t0 = self.clock()
         last = [-math.inf]
 
         def progress(done: int, total: int) -> None:
-            now = time.perf_counter()
+            now = self.clock()
             if self._current(run) and self.on_progress is not None:
                 if now - last[0] >= PROGRESS_PERIOD or done >= total:
                     last[0] = now

@@ -6,6 +6,11 @@ a user's action into a lesson event, hands the job that comes out to the tab's
 the lesson's :class:`~app.lesson.Display` when an answer is accepted. A session is built per
 client in ``server.on_client_connect`` (two tabs never share state), or on the server itself
 (all tabs; used by :mod:`app.latency`).
+
+Built with ``threaded=False`` (tests), a session starts no thread of its own: its jobs wait
+until :meth:`Session.drain` runs them in the caller's thread, and Play advances only when
+:meth:`Session.play_tick` is called (the player's timer thread calls it otherwise), so that a
+test drives every step and asserts outcomes, never which thread came first.
 """
 
 from __future__ import annotations
@@ -94,8 +99,11 @@ class Session:
         specs: list[RobotSpec],
         initial: RobotSpec,
         settings: Settings | None = None,
+        *,
+        threaded: bool = True,
     ) -> None:
         self.target = target
+        self.threaded = threaded
         self.specs = {s.label: s for s in specs}
         if initial.label not in self.specs:
             self.specs = {initial.label: initial, **self.specs}
@@ -109,6 +117,7 @@ class Session:
         self._shown: deque[tuple[float, ...]] = deque(maxlen=64)
         self._plot_labels: tuple[str, ...] = ()
         self._playing = False
+        self._play_run = 0  # the player's number: a timer of an older Play stops
         self._circle: int | None = None  # the running circle demo's number
         self._circle_runs = 0
         self._closed = False
@@ -129,7 +138,7 @@ class Session:
         self.experiment = ExperimentPanel(target, lambda: self.lesson, self.set_target)
         self._builtin = builtin_lessons()
         self.ui_lessons = panel.lessons_folder(gui, list(self._builtin))
-        self.worker = _worker(self)
+        self.worker = _worker(self, threaded)
         self._wire()
         self.worker.submit("robot", initial)
 
@@ -167,12 +176,20 @@ class Session:
         """Set a solver setting as the panel would (panel units); ``False`` if refused."""
         return self._change(name, value)
 
+    def drain(self) -> int:
+        """Run the pending jobs now, in this thread (a session built with ``threaded=False``);
+        returns how many ran."""
+        return self.worker.run_pending()
+
     def wait_idle(self, timeout: float = 60.0) -> bool:
-        """Block until no job is pending or running."""
+        """Block until no job is pending or running (without threads: run them now)."""
         return self.worker.wait_idle(timeout)
 
     def wait_ready(self, timeout: float = 60.0) -> bool:
         """Block until the robot is loaded and its first lesson solve drawn."""
+        if not self.threaded:
+            self.drain()
+            return self.lesson is not None and bool(self.lesson.views)
         end = time.monotonic() + timeout
         while time.monotonic() < end:
             lesson = self.lesson
@@ -183,6 +200,8 @@ class Session:
 
     def wait_published(self, seq: int, timeout: float = 30.0) -> Published | None:
         """Block until job ``seq`` (or a newer one) is drawn; ``None`` on timeout."""
+        if not self.threaded:
+            self.drain()
         end = time.monotonic() + timeout
         with self._published_cond:
             while True:
@@ -388,6 +407,26 @@ class Session:
             self._draw()
             return True
 
+    @property
+    def playing(self) -> bool:
+        """Whether Play is on."""
+        return self._playing
+
+    def play_tick(self) -> bool:
+        """One tick of Play: the next step is shown, and at the last step Play stops. The
+        player's timer thread calls it once a period; tests call it directly. Returns whether
+        Play goes on."""
+        if not self._playing or self._closed:
+            return False
+        with self.lock:
+            lesson = self.lesson
+            moved = self._move_step(1)
+            at_end = lesson is None or lesson.step >= lesson.last_step()
+        if not moved or at_end:
+            self._set_playing(False)
+            return False
+        return True
+
     def _set_playing(self, playing: bool) -> None:
         was = self._playing
         self._playing = playing
@@ -399,15 +438,19 @@ class Session:
                 if lesson is not None and lesson.step >= lesson.last_step():
                     lesson.set_step(0)
                     self._draw()
-            threading.Thread(target=self._play, daemon=True).start()
+            self._play_run += 1
+            if self.threaded:
+                timer = threading.Thread(
+                    target=self._play_timer, args=(self._play_run,), daemon=True
+                )
+                timer.start()
 
-    def _play(self) -> None:
-        while self._playing and not self._closed:
+    def _play_timer(self, run: int) -> None:
+        """Play's clock: a tick every period until Play stops (or a newer Play starts)."""
+        while True:
             time.sleep(PLAY_PERIOD / max(float(self.ui_steps.speed.value), 0.1))
-            if not self._playing or not self._move_step(1):
-                break
-        if self._playing:
-            self._set_playing(False)
+            if run != self._play_run or not self.play_tick():
+                return
 
     def _on_robot(self, event: viser.GuiEvent) -> None:
         spec = self.specs.get(event.target.value)
@@ -503,7 +546,7 @@ class Session:
         robot = load_robot(spec)
         target = self.target
         with self.lock:
-            self._playing = False
+            self._set_playing(False)
             self._circle = None
             if self._scene is not None:
                 self._scene.remove()
@@ -642,7 +685,8 @@ class Session:
                     + " — mean so far: "
                     + ", ".join(f"{METHOD_LABELS[m]} {totals[m] / (i + 1):.2f}" for m in METHODS)
                 )
-            time.sleep(CIRCLE_PAUSE)
+            if self.threaded:  # a pause for the eye; a test's session does not wait
+                time.sleep(CIRCLE_PAUSE)
         with self.lock:
             if self._circle == run:
                 self._circle = None
@@ -844,7 +888,7 @@ class Session:
         camera.look_at = tuple(look_at)
 
 
-def _worker(session: Session) -> LatestWorker:
+def _worker(session: Session, threaded: bool) -> LatestWorker:
     return LatestWorker(
         {
             "robot": session._load,
@@ -854,6 +898,7 @@ def _worker(session: Session) -> LatestWorker:
             "open": session._open,
         },
         name=f"dqfabrik-session-{id(session):x}",
+        threaded=threaded,
     )
 
 

@@ -1,7 +1,11 @@
-"""One worker thread per tab that runs only the newest pending job of each kind. No viser.
+"""One worker per tab that runs only the newest pending job of each kind. No viser.
 
 Slow solves never queue up behind each other: a job submitted while another of its kind waits
 replaces it, so the newest target wins.
+
+The worker runs its jobs on a thread of its own, or (``threaded=False``, for tests) holds them
+until :meth:`LatestWorker.run_pending` runs them in the calling thread: a test then decides
+when jobs run and sees exactly which ones wait, without racing a thread.
 """
 
 from __future__ import annotations
@@ -18,23 +22,36 @@ log = logging.getLogger(__name__)
 
 
 class LatestWorker:
-    """One thread that runs the newest pending job of each kind; older pending ones are dropped.
+    """Runs the newest pending job of each kind; older pending ones are dropped.
 
     ``handlers`` maps a kind to a function of the job's payload; when several kinds are
     pending they run in the order of ``handlers`` (a robot switch before a solve). A submit
     never blocks, and a job never runs twice in parallel: the newest target wins.
+
+    ``threaded=True`` (the app): one daemon thread runs the jobs as they come.
+    ``threaded=False`` (tests): no thread; submitted jobs wait (each replacing the pending job
+    of its kind, as with the thread) until :meth:`run_pending` runs them in the caller's thread.
     """
 
-    def __init__(self, handlers: dict[str, Callable[[Any], None]], name: str = "worker") -> None:
+    def __init__(
+        self,
+        handlers: dict[str, Callable[[Any], None]],
+        name: str = "worker",
+        *,
+        threaded: bool = True,
+    ) -> None:
         self._handlers = dict(handlers)
         self._pending: dict[str, Any] = {}
         self._cond = threading.Condition()
         self._running = False
         self._closed = False
+        self.threaded = threaded
         self.submitted = {k: 0 for k in handlers}
         self.ran = {k: 0 for k in handlers}
-        self._thread = threading.Thread(target=self._loop, name=name, daemon=True)
-        self._thread.start()
+        self._thread: threading.Thread | None = None
+        if threaded:
+            self._thread = threading.Thread(target=self._loop, name=name, daemon=True)
+            self._thread.start()
 
     @property
     def dropped(self) -> dict[str, int]:
@@ -65,8 +82,31 @@ class LatestWorker:
         with self._cond:
             return kind in self._pending
 
+    def pending_payload(self, kind: str) -> Any:
+        """The payload of the job of ``kind`` that waits (``KeyError`` if none does)."""
+        with self._cond:
+            return self._pending[kind]
+
+    def run_pending(self) -> int:
+        """Run the pending jobs in this thread, in the handlers' order, until none waits (jobs
+        that the jobs submit included); returns how many ran. Only without a thread."""
+        if self.threaded:
+            raise RuntimeError("a threaded LatestWorker runs its jobs on its own thread")
+        count = 0
+        while True:
+            with self._cond:
+                job = self._take()
+                if job is None:
+                    return count
+            self._execute(*job)
+            count += 1
+
     def wait_idle(self, timeout: float = 10.0) -> bool:
-        """Block until nothing is pending or running; ``False`` on timeout."""
+        """Block until nothing is pending or running; ``False`` on timeout. Without a thread,
+        nothing else would run the pending jobs: they run now, in this thread."""
+        if not self.threaded:
+            self.run_pending()
+            return True
         end = time.monotonic() + timeout
         with self._cond:
             while self._pending or self._running:
@@ -82,8 +122,29 @@ class LatestWorker:
             self._closed = True
             self._pending.clear()
             self._cond.notify_all()
-        if threading.current_thread() is not self._thread:
-            self._thread.join(timeout)
+        thread = self._thread
+        if thread is not None and threading.current_thread() is not thread:
+            thread.join(timeout)
+
+    def _take(self) -> tuple[str, Any] | None:
+        """The next job to run, marked as running (caller holds the condition)."""
+        if self._closed or not self._pending:
+            return None
+        kind = next(k for k in self._handlers if k in self._pending)
+        payload = self._pending.pop(kind)
+        self._running = True
+        self.ran[kind] += 1
+        return kind, payload
+
+    def _execute(self, kind: str, payload: Any) -> None:
+        try:
+            self._handlers[kind](payload)
+        except Exception:  # a failing job must not kill the session's worker
+            log.exception("dqfabrik app: job %r failed", kind)
+        finally:
+            with self._cond:
+                self._running = False
+                self._cond.notify_all()
 
     def _loop(self) -> None:
         while True:
@@ -93,15 +154,6 @@ class LatestWorker:
                 if self._closed:
                     self._cond.notify_all()
                     return
-                kind = next(k for k in self._handlers if k in self._pending)
-                payload = self._pending.pop(kind)
-                self._running = True
-                self.ran[kind] += 1
-            try:
-                self._handlers[kind](payload)
-            except Exception:  # a failing job must not kill the session's worker
-                log.exception("dqfabrik app: job %r failed", kind)
-            finally:
-                with self._cond:
-                    self._running = False
-                    self._cond.notify_all()
+                job = self._take()
+            if job is not None:
+                self._execute(*job)

@@ -84,13 +84,21 @@ def test_run_matches_run_experiment(name):
 
 
 def test_progress_is_throttled(scara):
-    """Progress comes at most every PROGRESS_PERIOD s (the last report always comes)."""
+    """Progress comes at most every PROGRESS_PERIOD s (the last report always comes): on a
+    clock that advances by a fixed tick per reading (no wall clock), 80 chunks of 5 targets
+    are reported at the first chunk, then whenever a period has passed, and at the end."""
+    tick = 0.0625  # exact in binary: the expected reports are exact too
+    readings = iter(np.arange(10_000) * tick)
     seen, _, runner = _collect()
     runner.chunk = 5
+    runner.clock = lambda: float(next(readings))
     _run(runner, scara, 400, "rings", Settings(orientation=False), scara.default_q())
+    every = int(np.ceil(PROGRESS_PERIOD / tick))  # readings between two reports
+    done = [d for d, _, _ in seen]
+    assert done[0] == 5 and done[-1] == 400 and seen[-1][:2] == (400, 400)
+    assert done[:-1] == list(range(5, 401, 5 * every))[: len(done) - 1]
     gaps = np.diff([s for _, _, s in seen[:-1]])
-    assert np.all(gaps >= PROGRESS_PERIOD - 1e-3)
-    assert seen[-1][:2] == (400, 400)
+    assert np.all(gaps >= PROGRESS_PERIOD)
 
 
 def test_cancel_keeps_the_targets_done(puma):

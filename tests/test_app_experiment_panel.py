@@ -1,8 +1,13 @@
-"""The experiment panel in a session on a live viser server (no browser)."""
+"""The experiment panel in a session on a live viser server (no browser).
+
+The session runs no thread of its own (``threaded=False``: the tests drain its jobs); a run has
+its thread, and the tests wait for it to end (a join), or hold it at its first progress report
+when it must still be going.
+"""
 
 from __future__ import annotations
 
-import time
+import threading
 from types import SimpleNamespace
 
 import numpy as np
@@ -20,8 +25,8 @@ from app.session import Session
 @pytest.fixture(scope="module")
 def app():
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    session = Session(server, shipped_specs(), spec_from_arg("scara"))
-    assert session.wait_ready(60)
+    session = Session(server, shipped_specs(), spec_from_arg("scara"), threaded=False)
+    assert session.wait_ready()
     yield server, session
     session.close()
     server.stop()
@@ -31,18 +36,14 @@ def _run(session: Session, n: int) -> None:
     p = session.experiment
     p.n.value = n  # as the page sends a typed number
     assert p.start()
-    assert p.wait(120)
-    deadline = time.monotonic() + 10
-    while p.experiment is None and time.monotonic() < deadline:
-        time.sleep(0.02)
+    assert p.wait(120)  # the run's thread has ended: its results are drawn
+    assert p.experiment is not None
 
 
 def _load_robot(session: Session, name: str) -> None:
     session.worker.submit("robot", spec_from_arg(name))
-    deadline = time.monotonic() + 60
-    while session.robot.spec.label != name and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert session.wait_ready(60)
+    session.drain()
+    assert session.robot.spec.label == name and session.wait_ready()
 
 
 def test_run_shows_table_histogram_and_cloud(app):
@@ -81,7 +82,7 @@ def test_colours_follow_the_lesson_method_and_the_dropdown(app):
     p.show_cloud.value = True
     p.colour_by.value = "iterations (lesson's method)"
     assert s.change("method", "fabrik")
-    s.wait_idle(30)
+    s.drain()
 
 
 def test_loading_a_target_moves_the_lesson_and_solves(app):
@@ -90,14 +91,14 @@ def test_loading_a_target_moves_the_lesson_and_solves(app):
     _, s = app
     p = s.experiment
     exp = p.experiment
-    assert s.wait_idle(30)
+    s.drain()
     before = s.published[-1].seq
     i = pick(exp, "slowest-fabrik")
     expected = target_pose(exp, i, s.lesson.target)
     p._on_pick("slowest-fabrik")(None)
-    got = s.wait_published(before + 1, 30)
-    assert got is not None and got.kind == "lesson"
-    assert s.wait_idle(30)
+    assert s.drain() == 1
+    got = s.published[-1]
+    assert got.seq > before and got.kind == "lesson"
     np.testing.assert_allclose(s.lesson.target, expected, atol=1e-12)
     np.testing.assert_allclose(s.published[-1].target, expected, atol=1e-12)
     np.testing.assert_allclose(s.gizmo.position, exp.positions[i], atol=1e-6)
@@ -108,8 +109,7 @@ def test_loading_a_target_moves_the_lesson_and_solves(app):
     p.index.value = 3
     assert not p.index_message.visible
     p.load_index(p._index)
-    assert s.wait_idle(30)
-    time.sleep(0.05)
+    s.drain()
     np.testing.assert_allclose(s.lesson.target[:3, 3], exp.positions[3], atol=1e-12)
 
 
@@ -154,18 +154,30 @@ def test_shift_click_near_a_point_loads_it(app):
     origin = exp.positions[k] + np.array([0.0, 0.0, 2.0])
     event = SimpleNamespace(ray_origin=tuple(origin), ray_direction=(0.0, 0.0, -1.0))
     p._on_scene_click(event)
-    assert s.wait_idle(30)
-    time.sleep(0.05)
+    s.drain()
     np.testing.assert_allclose(s.lesson.target[:3, 3], exp.positions[k], atol=1e-12)
 
 
 def test_dragging_is_not_blocked_by_a_run(app):
-    """While a large run goes on, a drag's updates are followed and the release solved."""
+    """While a run is going (held at its first progress report, a quarter of the way, so that
+    it cannot end first), every move of a drag is followed and the release solved: the run has
+    its own thread, and the session's jobs never wait for it. Cancelled, the run shows the
+    targets it did."""
     server, s = app
     p = s.experiment
-    p.n.value = 50_000
-    assert p.start() and p.running
+    report = p.runner.on_progress
+    reached, gate = threading.Event(), threading.Event()
+
+    def held(*args) -> None:
+        reached.set()
+        gate.wait(120)  # a hang guard; the test sets the gate
+        report(*args)
+
+    p.runner.on_progress = held
+    p.n.value = 1000
     try:
+        assert p.start()
+        assert reached.wait(120)  # the run has solved its first chunk and waits there
         before = len(s.published)
         a = s.lesson.target.copy()
         grab(server)
@@ -173,16 +185,19 @@ def test_dragging_is_not_blocked_by_a_run(app):
             pose = a.copy()
             pose[0, 3] += 0.05 * t
             drag(server, *pose_parts(pose))
-            time.sleep(0.05)
+            assert s.drain() == 1  # this move's follow solve
         release(server)
-        assert s.wait_idle(30)
+        assert s.drain() == 1
         kinds = [q.kind for q in s.published[before:]]
-        assert "follow" in kinds and kinds[-1] == "lesson"
-        assert p.running, "the run ended before the drag did: the test proves nothing"
+        assert kinds == ["follow"] * 5 + ["lesson"]
+        assert p.running and "Solving 1,000 targets" in p.status.content
     finally:
         p.cancel()
-        assert p.wait(60)
-    assert p.experiment.cancelled and "Cancelled" in p.status.content
+        gate.set()
+        assert p.wait(120)
+        p.runner.on_progress = report
+    assert p.experiment.cancelled and len(p.experiment) < 1000
+    assert "Cancelled" in p.status.content
 
 
 def test_a_new_robot_cancels_the_run_and_clears_the_cloud(app):
@@ -193,8 +208,7 @@ def test_a_new_robot_cancels_the_run_and_clears_the_cloud(app):
     p.n.value = 50_000
     assert p.start() and p.cloud is not None
     _load_robot(s, "planar3")
-    assert p.wait(60)
-    time.sleep(0.1)
+    assert p.wait(60)  # the old run's thread has ended, without a word to the panel
     assert p.cloud is None and p.experiment is None and p.table.content == ""
     assert p.run.label == "Run experiment" and p.picks["slowest-fabrik"].disabled
     _run(s, 40)  # random targets on the new arm

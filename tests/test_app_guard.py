@@ -175,8 +175,7 @@ def test_oversized_message_is_refused_and_memory_stays_low(server):
                 ws.recv(timeout=30)
         except ConnectionClosed as exc:
             code = exc.rcvd.code if exc.rcvd is not None else None
-    assert code == 1009
-    time.sleep(0.5)
+    assert code == 1009  # refused at the header: the peak (a high-water mark) is final
     rss_after, peak_after = server.memory_mib()
     print(f"server memory: peak {peak_before:.0f} -> {peak_after:.0f} MiB, now {rss_after:.0f}")
     assert peak_after - peak_before < 20

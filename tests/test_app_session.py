@@ -1,12 +1,14 @@
 """A session on a live viser server, driven through the server's own message path (no browser).
 
 Gestures arrive as the browser sends them (drag start, updates, drag end), through viser's
-incoming-message dispatch; the tests then look at what the panel and scene hold.
+incoming-message dispatch; the tests then look at what the panel and scene hold. The session
+runs no thread of its own (``threaded=False``): its jobs wait until a test drains them, and Play
+steps when a test ticks it, so every assertion is about an outcome, never about which thread
+came first.
 """
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -24,20 +26,22 @@ from app.session import Session
 def app():
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     specs = shipped_specs()
-    session = Session(server, specs, specs[0])
-    assert session.wait_ready(60)
+    session = Session(server, specs, specs[0], threaded=False)
+    assert session.wait_ready()
     yield server, session
     session.close()
     server.stop()
 
 
 def _settle(session: Session) -> None:
-    time.sleep(0.05)
-    assert session.wait_idle(60)
+    """Run every job the test's actions left waiting (the worker holds them)."""
+    session.drain()
+    assert not any(session.worker.pending(k) for k in session.worker.ran)
 
 
 def _gesture(server, session: Session, to: np.ndarray, moves: int = 6) -> None:
-    """A drag gesture from the target to ``to (4, 4)``, as the page sends it, then a settle."""
+    """A drag gesture from the target to ``to (4, 4)``, as the page sends it (each move's
+    follow solve runs before the next move comes), then a settle."""
     a = session.lesson.target
     grab(server)
     for t in np.linspace(0, 1, moves + 1)[1:]:
@@ -45,7 +49,7 @@ def _gesture(server, session: Session, to: np.ndarray, moves: int = 6) -> None:
         pose[:3, 3] = (1 - t) * a[:3, 3] + t * to[:3, 3]
         wxyz, pos = pose_parts(pose)
         drag(server, wxyz, pos)
-        time.sleep(0.01)
+        session.drain()
     release(server)
     _settle(session)
 
@@ -84,20 +88,43 @@ def test_gesture_leaves_a_convergence_on_screen(app):
 
 
 def test_burst_of_drags_newest_wins(app):
-    """30 moves in a burst give fewer solves than moves; the release solves the last one."""
+    """Moves that come faster than the solver replace the follow job that waits, never queue
+    behind it: after a burst of 30 moves one job waits, for the newest move, and once it ran
+    the arm shows that move's solve. Moves still waiting at the release give way to the
+    lesson's solve of the released pose."""
     server, s = app
+    _settle(s)
+    w = s.worker
     wxyz, p0 = pose_parts(s.lesson.presets["mid"])
-    start = s.worker.ran["follow"]
-    path = [p0 + [0.004 * i, 0.0, 0.0] for i in range(30)]
+    path = [p0 + [0.004 * i, 0.0, 0.0] for i in range(1, 31)]
+    submitted, ran, dropped = w.submitted["follow"], w.ran["follow"], w.dropped["follow"]
     grab(server)
     for p in path:
         drag(server, wxyz, p)
+    assert w.submitted["follow"] - submitted == 30 and w.ran["follow"] == ran
+    assert w.dropped["follow"] - dropped == 29  # replaced, not queued
+    job = w.pending_payload("follow")
+    np.testing.assert_allclose(job.target[:3, 3], path[-1], atol=1e-12)
+    n = len(s.published)
+    assert s.drain() == 1
+    (pub,) = s.published[n:]
+    assert pub.kind == "follow" and pub.seq == job.seq
+    np.testing.assert_allclose(pub.target[:3, 3], path[-1], atol=1e-12)
+    assert s.lesson.dragging
+    np.testing.assert_allclose(s._scene.main.robot.q, s.lesson.follow_q, atol=1e-12)
+    back = path[::-1][:5]
+    for p in back:
+        drag(server, wxyz, p)
     release(server)
-    _settle(s)
-    ran = s.worker.ran["follow"] - start
-    assert ran < 30
-    np.testing.assert_allclose(s.lesson.target[:3, 3], path[-1], atol=1e-9)
-    np.testing.assert_allclose(s.ui_target.position.value, np.round(path[-1], 4), atol=1e-4)
+    assert not w.pending("follow") and w.pending("lesson")
+    n = len(s.published)
+    assert s.drain() == 1
+    (pub,) = s.published[n:]
+    assert pub.kind == "lesson"
+    np.testing.assert_allclose(pub.target[:3, 3], back[-1], atol=1e-12)
+    np.testing.assert_allclose(s.lesson.target[:3, 3], back[-1], atol=1e-9)
+    np.testing.assert_allclose(s.ui_target.position.value, np.round(back[-1], 4), atol=1e-4)
+    np.testing.assert_allclose(s._scene.main.robot.q, s.lesson.solved["fabrik"].result.q)
 
 
 def test_bad_gizmo_messages_are_dropped(app):
@@ -259,44 +286,61 @@ def test_step_changes_ghosts_text_and_robot(app):
 
 
 def test_play_advances_and_stops_at_the_end(app):
-    """Play walks through the steps and stops at the last one."""
+    """Each tick of Play shows the next step; the tick that reaches the last step stops Play
+    (the button says Play again) and later ticks do nothing; Play at the end starts again from
+    step 0, and Next stops it."""
+    _, s = app
+    _settle(s)
+    last = s.lesson.last_step()
+    assert last > 5
+    s.ui_steps.step.value = last - 4
+    s._set_playing(True)
+    assert s.playing and s.ui_steps.play.label == "Pause"
+    for k in range(last - 3, last):
+        assert s.play_tick()
+        assert s.lesson.step == k and s.ui_steps.step.value == k
+    assert not s.play_tick()
+    assert s.lesson.step == last and s.ui_steps.step.value == last
+    assert not s.playing and s.ui_steps.play.label == "Play"
+    assert not s.play_tick() and s.lesson.step == last
+    s._set_playing(True)
+    assert s.lesson.step == 0 and s.playing
+    assert s.play_tick() and s.lesson.step == 1
+    s._move_step(1, stop=True)
+    assert not s.playing and s.lesson.step == 2 and not s.play_tick()
+    s.ui_steps.step.value = last
+
+
+def test_play_timer_ticks_until_the_end(app, monkeypatch):
+    """The player's timer (run here in the test's thread, with no pause) ticks until the last
+    step and stops; the timer of an older Play stops without a step."""
     import app.session as session_mod
 
     _, s = app
-    old = session_mod.PLAY_PERIOD
-    session_mod.PLAY_PERIOD = 0.01
-    try:
-        s.ui_steps.step.value = 0
-        s._set_playing(True)
-        deadline = time.monotonic() + 20
-        while s._playing and time.monotonic() < deadline:
-            time.sleep(0.02)
-        assert not s._playing
-        assert s.lesson.step == s.lesson.last_step()
-        assert s.ui_steps.play.label == "Play"
-    finally:
-        session_mod.PLAY_PERIOD = old
+    _settle(s)
+    monkeypatch.setattr(session_mod, "PLAY_PERIOD", 0.0)
+    last = s.lesson.last_step()
+    s.ui_steps.step.value = last - 3
+    s._set_playing(True)
+    old = s._play_run - 1
+    s._play_timer(old)
+    assert s.lesson.step == last - 3 and s.playing
+    s._play_timer(s._play_run)
+    assert s.lesson.step == last and not s.playing
 
 
 def test_circle_demo_leaves_two_trails(app):
     """The 30-degree circle solves 13 points with both methods and draws both trails, each
     starting at the arm's tip."""
-    import app.session as session_mod
-
     _, s = app
-    session_mod.CIRCLE_PAUSE, old = 0.0, session_mod.CIRCLE_PAUSE
-    try:
-        s.set_target(s.lesson.presets["mid"])
-        _settle(s)
-        tip = s.robot.chain.fk(s.lesson.arm_q)[:3, 3]
-        s.ui_circle.spacing.value = "30°"
-        s._on_circle(None)
-        deadline = time.monotonic() + 120
-        while s._circle is not None and time.monotonic() < deadline:
-            time.sleep(0.05)
-        _settle(s)
-    finally:
-        session_mod.CIRCLE_PAUSE = old
+    s.set_target(s.lesson.presets["mid"])
+    _settle(s)
+    tip = s.robot.chain.fk(s.lesson.arm_q)[:3, 3]
+    s.ui_circle.spacing.value = "30°"
+    s._on_circle(None)
+    assert s.ui_circle.run.label == "Stop circle"
+    _settle(s)  # the whole demo runs here (a session without threads does not pause)
+    assert s._circle is None and s.ui_circle.run.label == "Run circle"
     trails = s._scene.trails
     assert set(trails.paths) == {"fabrik", "ccd"}
     assert all(len(p) == 14 for p in trails.paths.values())  # the start and 13 points

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -345,72 +344,75 @@ def test_planar_arms_are_detected():
             assert normal is None
 
 
-def test_latest_worker_drops_stale_jobs():
-    """50 submits during slow jobs run only a few, never two at once, the newest last."""
-    seen, active, overlap = [], [0], [False]
-    lock = threading.Lock()
-
-    def job(x):
-        with lock:
-            active[0] += 1
-            overlap[0] |= active[0] > 1
-        time.sleep(0.03)
-        seen.append(x)
-        with lock:
-            active[0] -= 1
-
-    w = LatestWorker({"solve": job})
-    try:
-        for i in range(50):
-            w.submit("solve", i)
-            time.sleep(0.002)
-        assert w.wait_idle(5)
-        assert seen[-1] == 49
-        assert len(seen) < 15 and not overlap[0]
-        assert seen == sorted(seen)
-        assert w.dropped["solve"] == 50 - len(seen)
-        w.submit("solve", 99)
-        w.discard("solve")  # a pending job superseded by another kind is dropped quietly
-    finally:
-        w.close()
+def test_latest_worker_replaces_a_pending_job():
+    """A job submitted while one of its kind waits replaces it, it is not queued: 50 submits to
+    a held worker leave one job, the newest, and running it runs only that one."""
+    seen = []
+    w = LatestWorker({"solve": seen.append}, threaded=False)
+    for i in range(50):
+        w.submit("solve", i)
+    assert w.pending("solve") and w.pending_payload("solve") == 49 and seen == []
+    assert w.dropped["solve"] == 49 and w.ran["solve"] == 0
+    assert w.run_pending() == 1 and seen == [49] and not w.pending("solve")
+    assert w.run_pending() == 0
+    w.submit("solve", 99)
+    w.discard("solve")  # a pending job superseded by another kind is dropped quietly
+    assert w.run_pending() == 0 and seen == [49] and w.dropped["solve"] == 49
+    w.close()
+    w.submit("solve", 100)
+    assert w.run_pending() == 0 and seen == [49]
+    with pytest.raises(RuntimeError):
+        LatestWorker({"solve": seen.append}).run_pending()
 
 
 def test_latest_worker_kind_order_and_errors():
-    """Pending kinds run in the handlers' order; a failing job does not stop the worker."""
+    """Pending kinds run in the handlers' order; a job's own submits run in the same drain; a
+    failing job does not stop the worker."""
     order = []
-    gate = threading.Event()
-
-    def slow(_):
-        gate.wait(2)
-
-    def boom(_):
-        order.append("boom")
-        raise RuntimeError("job failed")
-
     w = LatestWorker(
         {
-            "boom": boom,
-            "robot": lambda x: order.append(("robot", x)),
+            "boom": lambda _: order.append("boom") or 1 / 0,
+            "robot": lambda x: order.append(("robot", x)) or w.submit("solve", f"after {x}"),
             "solve": lambda x: order.append(("solve", x)),
-            "slow": slow,
-        }
+        },
+        threaded=False,
     )
+    w.submit("solve", 1)
+    w.submit("robot", "ur5")
+    w.submit("solve", 2)
+    assert w.run_pending() == 2
+    assert order == [("robot", "ur5"), ("solve", "after ur5")]  # its submit replaced solve 2
+    w.submit("solve", 3)
+    w.submit("boom")
+    assert w.run_pending() == 2
+    assert order[-2:] == ["boom", ("solve", 3)]
+    with pytest.raises(KeyError):
+        w.submit("nope")
+
+
+def test_latest_worker_thread_runs_the_newest_after_the_running_one():
+    """With its thread: submits while a job runs leave one job waiting, the newest, which runs
+    after the running one (events order the test, not time)."""
+    seen = []
+    running, gate = threading.Event(), threading.Event()
+
+    def job(x):
+        running.set()
+        assert gate.wait(60)  # a hang guard: the test opens the gate
+        seen.append(x)
+
+    w = LatestWorker({"solve": job})
     try:
-        w.submit("slow")
-        time.sleep(0.05)
-        w.submit("solve", 1)
-        w.submit("robot", "ur5")
-        w.submit("solve", 2)
+        w.submit("solve", 0)
+        assert running.wait(60)
+        for i in range(1, 50):
+            w.submit("solve", i)
+        assert w.pending_payload("solve") == 49 and w.dropped["solve"] == 48
         gate.set()
-        assert w.wait_idle(5)
-        assert order == [("robot", "ur5"), ("solve", 2)]
-        w.submit("boom")
-        w.submit("solve", 3)
-        assert w.wait_idle(5)
-        assert order[-2:] == ["boom", ("solve", 3)]
-        with pytest.raises(KeyError):
-            w.submit("nope")
+        assert w.wait_idle(60)
+        assert seen == [0, 49] and not w.pending("solve")
     finally:
+        gate.set()
         w.close()
 
 

@@ -519,7 +519,7 @@ def test_two_tabs_do_not_interfere(browser, served, tab: Tab):
         s = tab.session
         wxyz, pos = pose_parts(s.lesson.presets["near"])
         tab.drag_and_settle(wxyz, pos)
-        time.sleep(0.3)
+        assert other.session.wait_idle(30)  # whatever the other tab was given is done
         assert len(other.session.published) == seen
         np.testing.assert_allclose(other.session.gizmo.position, pose_other)
         shown = other.page.evaluate("() => window.__viserMutable.nodePoseData['/target'].position")
