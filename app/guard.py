@@ -18,6 +18,15 @@ started afterwards
 
 Nothing else in viser changes, and the websockets package itself is not patched: other users of
 websockets in the same process are not affected.
+
+Panel values (:func:`check_panel`): viser hands a widget's new value from the socket to the
+widget, cast to the widget's type (``int("abc")`` raises in its message handler, ``bool("abc")``
+ticks a checkbox, a dropdown takes any string), and then to the app's callbacks. A session puts
+one check in front of that handler for its panel: each value is checked against what the
+widget declares (its type, its options, its min and max, whether it is enabled), like a gizmo
+pose is checked before use, and a value the page could not have sent is dropped with one log
+line, while the page is sent the value in force again. The app's callbacks only ever see
+values of the widget's own type and range.
 """
 
 from __future__ import annotations
@@ -25,6 +34,7 @@ from __future__ import annotations
 import functools
 import ipaddress
 import logging
+import math
 import socket
 from collections.abc import Iterable
 from http import HTTPStatus
@@ -35,13 +45,29 @@ import msgspec
 import websockets
 import websockets.asyncio.server
 
-__all__ = ["MAX_MESSAGE_BYTES", "MAX_UPLOAD_BYTES", "install", "installed", "refusal"]
+__all__ = [
+    "MAX_MESSAGE_BYTES",
+    "MAX_PANEL_NUMBER",
+    "MAX_UPLOAD_BYTES",
+    "check_panel",
+    "install",
+    "installed",
+    "panel_refusal",
+    "refusal",
+]
 
 MAX_MESSAGE_BYTES = 256 * 1024
 """Largest message accepted from a browser (the page's were at most 231 bytes, measured)."""
 
 MAX_UPLOAD_BYTES = 1024 * 1024
 """Most one connection may upload through upload buttons (a saved lesson is a few kB)."""
+
+MAX_PANEL_NUMBER = 1e15
+"""Largest magnitude of a number from the panel: no field comes near it (the largest is 50,000
+targets), and a page's number field cannot even hold whole numbers beyond 2**53 (9e15)."""
+
+MAX_PANEL_TEXT = 10_000
+"""Longest text a text field may send (the panel has none; a guard for later ones)."""
 
 _log = logging.getLogger(__name__)
 _REAL_SERVE = websockets.asyncio.server.serve
@@ -236,3 +262,126 @@ def installed() -> bool:
     return (
         getattr(getattr(getattr(module, "asyncio", None), "server", None), "serve", None) is _serve
     )
+
+
+# --------------------------------------------------------------------------------------
+# panel values
+# --------------------------------------------------------------------------------------
+
+
+def _number_refusal(value: object, lo: object, hi: object, whole: bool) -> str | None:
+    """Why ``value`` is no number for a field with the bounds ``lo``, ``hi`` (None: none)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return "not a number"
+    if not math.isfinite(value):
+        return "not a finite number"
+    if abs(value) > MAX_PANEL_NUMBER:
+        return f"larger than {MAX_PANEL_NUMBER:g}"
+    if lo is not None and value < lo:
+        return f"below the field's minimum {lo:g}"
+    if hi is not None and value > hi:
+        return f"above the field's maximum {hi:g}"
+    if whole and value != int(value):
+        return "not a whole number"
+    return None
+
+
+def _numbers_refusal(value: object, current: tuple, lo: object, hi: object) -> str | None:
+    n = len(current)
+    if not isinstance(value, list | tuple) or len(value) != n:
+        return f"not {n} numbers"
+    los = lo if isinstance(lo, tuple) else (lo,) * n
+    his = hi if isinstance(hi, tuple) else (hi,) * n
+    for v, c, a, b in zip(value, current, los, his):
+        reason = _number_refusal(v, a, b, whole=isinstance(c, int))
+        if reason is not None:
+            return reason
+    return None
+
+
+def panel_refusal(handle: object, updates: object) -> str | None:
+    """Why the update ``updates`` (a ``GuiUpdateMessage``'s dict) of the viser widget ``handle``
+    cannot come from the page (None: it can), by what the widget declares. The page only sends
+    ``{"value": v}``, for an enabled and visible widget, with ``v``: ``True`` for a button, one
+    of the options for a dropdown or a button group, a bool for a checkbox, a finite number
+    within the declared min and max (whole when the widget holds an int) for a number field or
+    a slider, as many such numbers for a vector, text for a text field; other widgets (progress
+    bars, upload buttons) take no value from the page."""
+    import viser
+
+    if not isinstance(updates, dict) or set(updates) != {"value"}:
+        return "the page only ever sends a value"
+    if getattr(handle, "disabled", False) or not getattr(handle, "visible", True):
+        return "the field is disabled or hidden"
+    value = updates["value"]
+    current = handle._impl.value  # type: ignore[attr-defined]
+    lo, hi = getattr(handle, "min", None), getattr(handle, "max", None)
+    if isinstance(handle, viser.GuiButtonHandle):
+        return None if value is True else "a button sends true"
+    if isinstance(handle, viser.GuiDropdownHandle | viser.GuiButtonGroupHandle):
+        ok = isinstance(value, str) and value in handle.options
+        return None if ok else "not one of its options"
+    if isinstance(handle, viser.GuiCheckboxHandle):
+        return None if isinstance(value, bool) else "not on or off"
+    if isinstance(handle, viser.GuiNumberHandle | viser.GuiSliderHandle):
+        return _number_refusal(value, lo, hi, whole=isinstance(current, int))
+    if isinstance(handle, viser.GuiVector2Handle | viser.GuiVector3Handle):
+        return _numbers_refusal(value, current, lo, hi)
+    if isinstance(handle, viser.GuiMultiSliderHandle):
+        return _numbers_refusal(value, tuple(current), lo, hi)
+    if isinstance(handle, viser.GuiRgbHandle | viser.GuiRgbaHandle):
+        return _numbers_refusal(value, tuple(current), 0, 255)
+    if isinstance(handle, viser.GuiTextHandle):
+        if not isinstance(value, str):
+            return "not text"
+        return None if len(value) <= MAX_PANEL_TEXT else "longer than a field's text"
+    return "this kind of widget takes no value from the page"
+
+
+def _shown(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def check_panel(gui: object) -> None:
+    """Check every value the socket brings for the widgets of ``gui`` (a ``viser.GuiApi``: the
+    server's, or one client's) before viser casts it and the app's callbacks see it; see
+    :func:`panel_refusal`. A refused value is dropped with one log line and the page is sent
+    the value in force again. Idempotent; widgets added later are checked too.
+
+    ``RuntimeError`` if viser no longer handles ``GuiUpdateMessage`` as this expects (a viser
+    upgrade that needs this module updated).
+    """
+    from viser import _messages
+
+    if getattr(gui, "_dqfabrik_checked", False):
+        return
+    interface = gui._websock_interface  # type: ignore[attr-defined]
+    handlers = interface._incoming_handlers.get(_messages.GuiUpdateMessage, [])
+    original = gui._handle_gui_updates  # type: ignore[attr-defined]
+    if original not in handlers:
+        raise RuntimeError("viser no longer handles GuiUpdateMessage here: app/guard.py needs work")
+
+    async def checked(client_id: int, message: _messages.GuiUpdateMessage) -> None:
+        handle = gui._gui_input_handle_from_uuid.get(message.uuid)  # type: ignore[attr-defined]
+        if handle is not None and not handle._impl.removed:
+            try:
+                reason = panel_refusal(handle, message.updates)
+            except Exception as exc:  # a check that fails refuses; it never lets a value in
+                reason = f"the check failed ({type(exc).__name__})"
+            if reason is not None:
+                updates = message.updates
+                sent = updates.get("value", updates) if isinstance(updates, dict) else updates
+                _log.warning(
+                    f"dropped a panel value from client {client_id}: "
+                    f"{getattr(handle, 'label', '?')!r} = {_shown(sent)}: {reason}"
+                )
+                if not handle._impl.is_button:  # the page shows the value in force again
+                    interface.queue_message(
+                        _messages.GuiUpdateMessage(message.uuid, {"value": handle._impl.value})
+                    )
+                return
+        await original(client_id, message)
+
+    handlers[handlers.index(original)] = checked
+    gui._dqfabrik_checked = True  # type: ignore[attr-defined]

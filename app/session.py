@@ -27,6 +27,7 @@ import viser
 
 import dqfabrik
 
+from . import guard
 from . import gui as panel
 from .experiment_panel import ExperimentPanel
 from .lesson import Display, Job, Lesson, Settings, display_value, run_job
@@ -127,6 +128,10 @@ class Session:
         self._settings = settings or Settings()
 
         gui = target.gui
+        # Every value the socket brings for this panel is checked against its widget (type,
+        # options, range) before viser or a callback sees it; a bad one is dropped. Installed
+        # before the first widget goes to the page, which may answer at once.
+        guard.check_panel(gui)
         self.ui_lesson = panel.lesson_folder(gui)
         self.ui_steps = panel.step_folder(gui)
         self.ui_joints = panel.joints_folder(gui)

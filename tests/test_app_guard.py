@@ -153,6 +153,79 @@ def test_malformed_message_ends_only_its_connection(server, payload):
     assert "Traceback" not in server.stderr()
 
 
+class Page:
+    """A page without a browser: a raw websocket client of the app (it says where its camera
+    is, so that the server counts it as a tab and builds its session) that decodes the
+    message windows the server sends it."""
+
+    def __init__(self, url: str) -> None:
+        self.ws = connect(url, subprotocols=SUBPROTOCOLS, open_timeout=30, max_size=None)
+        camera = {
+            "type": "ViewerCameraMessage",
+            "wxyz": [1.0, 0.0, 0.0, 0.0],
+            "position": [2.0, 2.0, 2.0],
+            "fov": 1.0,
+            "near": 0.01,
+            "far": 100.0,
+            "image_height": 480,
+            "image_width": 640,
+            "look_at": [0.0, 0.0, 0.0],
+            "up_direction": [0.0, 0.0, 1.0],
+        }
+        self.send(camera)
+
+    def send(self, message: dict) -> None:
+        self.ws.send(msgspec.msgpack.encode(message))
+
+    def wait_for(self, found, timeout: float = 120.0) -> dict:
+        """The first message the server sends for which ``found(message)`` holds."""
+        import zstandard
+
+        while True:
+            raw = self.ws.recv(timeout=timeout)
+            size = int.from_bytes(raw[8:16], "little")
+            window = msgspec.msgpack.decode(zstandard.decompress(raw[16 : 16 + size]))
+            for message in window["messages"]:
+                if found(message):
+                    return message
+
+    def close(self) -> None:
+        self.ws.close()
+
+
+def test_bad_panel_values_from_a_page_are_dropped(server):
+    """A page's own session: wrong-typed values for its "Max iterations" field and "Method"
+    dropdown, sent over the socket, are dropped with one line each in the server's log and no
+    traceback, and the page is sent the value in force again; a good value is taken."""
+    page = Page(server.url)
+    try:
+        made = {}
+
+        def widget(m: dict) -> bool:
+            label = (m.get("props") or {}).get("label")
+            if label in ("Max iterations", "Method"):
+                made[label] = m
+            return len(made) == 2
+
+        page.wait_for(widget)
+        for label, bad in (("Max iterations", "abc"), ("Method", "no such method")):
+            uuid, value = made[label]["uuid"], made[label]["value"]
+            page.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": bad}})
+            back = page.wait_for(
+                lambda m, uuid=uuid: m["type"] == "GuiUpdateMessage" and m["uuid"] == uuid
+            )
+            assert back["updates"] == {"value": value}
+            assert server.stderr().count(f"{label!r} = {bad!r}") == 1
+        uuid = made["Max iterations"]["uuid"]
+        page.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": 300}})
+        page.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": None}})
+        back = page.wait_for(lambda m: m["type"] == "GuiUpdateMessage" and m["uuid"] == uuid)
+        assert back["updates"] == {"value": 300}  # the good value is in force, None dropped
+    finally:
+        page.close()
+    assert "Traceback" not in server.stderr() and server.alive()
+
+
 def test_oversized_message_is_refused_and_memory_stays_low(server):
     """A gizmo update with 5 million floats (43 MiB) is refused at its header: code 1009, the
     server's peak memory barely moves (without the guard it rose by about 330 MiB), and other
