@@ -15,7 +15,7 @@ import numpy as np
 import viser
 
 from .lesson import Settings
-from .plot import AUX_CLASS, Y_RANGE
+from .plot import AUX_CLASS, Y_SCALE
 from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS, STAGE_COLORS, STAGE_TITLES, css
 
 __all__ = [
@@ -173,9 +173,10 @@ def plot_axes() -> tuple[dict, dict]:
 
 
 def plot_scales(x_max: float) -> dict[str, dict]:
+    """x: iterations 0 to ``x_max``; y: the error axis (log-like; NaN samples draw nothing)."""
     return {
         "x": {"time": False, "auto": False, "range": (0.0, max(float(x_max), 1.0))},
-        "y": {"distr": 3, "auto": False, "range": Y_RANGE},
+        "y": dict(Y_SCALE),
     }
 
 

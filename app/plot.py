@@ -8,6 +8,15 @@ log axis; the step on screen has a marker;
 refine's iterations are a shaded band in the method's colour and restarts a triangle at the
 top. Helper series (markers, band edges) carry the class ``dqf-aux`` so that the page's
 legend can hide them (their values are NaN almost everywhere).
+
+A sample that does not exist is NaN: the iterations after a method's last one (compare mode:
+the shorter method), joint travel at an attempt's first iteration, a marker's other
+iterations. The y axis (:data:`Y_SCALE`) must draw nothing for NaN: uPlot's log distribution
+(``distr: 3``) clamps every value that is not positive, NaN included, to a tenth of the axis'
+minimum, so that a finished method's curve plunged off the bottom as if its error had reached
+zero. The arcsinh distribution (``distr: 4``) passes NaN through (no point, no line), and with a
+linear threshold a hundred times below the axis' floor it is a log axis over
+:data:`Y_RANGE` to within 1e-5 of a decade.
 """
 
 from __future__ import annotations
@@ -18,10 +27,14 @@ import numpy as np
 
 from .traceview import METHOD_COLORS, METHOD_LABELS, TraceView, css
 
-__all__ = ["AUX_CLASS", "PlotData", "Y_RANGE", "build_plot", "per_iteration"]
+__all__ = ["AUX_CLASS", "PlotData", "Y_RANGE", "Y_SCALE", "build_plot", "per_iteration"]
 
 Y_RANGE = (1e-3, 1e4)
 """The y axis (log): errors below 0.001 mm or 0.001 degrees are drawn at the floor."""
+Y_ASINH = Y_RANGE[0] / 100
+"""The arcsinh axis' linear threshold: log spacing to within 1e-5 of a decade above the floor."""
+Y_SCALE = {"distr": 4, "asinh": Y_ASINH, "auto": False, "range": Y_RANGE}
+"""The y scale (uPlot): log-like, and a NaN sample draws nothing (see the module docstring)."""
 AUX_CLASS = "dqf-aux"
 RESTART_Y = 2e3
 

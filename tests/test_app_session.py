@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 import viser
 
+from app import plot
 from app.latency import drag, grab, release
 from app.poses import pose_parts, rpy_to_wxyz
 from app.robot import shipped_specs, spec_from_arg
@@ -232,6 +233,7 @@ def test_compare_side_by_side_from_one_start(app):
     assert readout.index("FABRIK") < readout.index("CCD")
     labels = [x["label"] for x in s.ui_result.plot.series]
     assert "FABRIK position (mm)" in labels and "CCD position (mm)" in labels
+    assert s.ui_result.plot.scales["y"]["distr"] == plot.Y_SCALE["distr"]  # NaN draws nothing
     s.ui_steps.step.value = 1
     assert "Iteration 1/" in s.ui_steps.text.content and "CCD" in s.ui_steps.text.content
     s.ui_setup.compare.value = False

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import threading
 
 import numpy as np
@@ -265,6 +266,51 @@ def test_plot_in_mm_and_degrees_with_whole_iterations(puma, far_solve):
     assert all(
         "step shown" in s["label"] or "refine" in s["label"] or "restart" in s["label"] for s in aux
     )
+
+
+def _uplot_height(scale: dict, v: float) -> float:
+    """Where uPlot 1.6 draws ``v`` on the y ``scale``, as a share of the axis (0 bottom, 1 top):
+    its getValPct for the log (3) and arcsinh (4) distributions, with uPlot's default clamp (a
+    log axis draws every value that is not positive, NaN included, at a tenth of its minimum).
+    NaN: no point, no line."""
+    lo, hi = scale["range"]
+    if scale["distr"] == 3:
+
+        def f(x: float) -> float:
+            return math.log10(x if x > 0 else lo / 10)  # NaN > 0 is false: clamped
+    else:
+        assert scale["distr"] == 4
+
+        def f(x: float) -> float:
+            return math.asinh(x / scale["asinh"])
+
+    return (f(v) - f(lo)) / (f(hi) - f(lo))
+
+
+def test_a_finished_method_draws_nothing_after_its_last_iteration(puma, far_solve):
+    """Compare mode: after the last iteration of the method that finished first, its curves
+    have no samples (NaN), and on the plot's y axis a NaN sample draws nothing, so each curve
+    ends at its last value; on the log axis used before, the same samples plunged below the
+    axis as if the error had reached zero. The axis is still log spaced over its decades."""
+    views = {m: _view(puma, far_solve, m) for m in far_solve}
+    data = plot.build_plot(views, {}, orientation=True)
+    short = min(far_solve, key=lambda m: far_solve[m].result.iterations)
+    n = far_solve[short].result.iterations
+    assert 0 < n < data.x_max  # the methods finish at different iterations
+    scale = plot.Y_SCALE
+    old = {"distr": 3, "range": plot.Y_RANGE}
+    label = traceview.METHOD_LABELS[short]
+    for kind in ("position (mm)", "orientation (°)", "joint travel (°)"):
+        column = data.column(f"{label} {kind}")
+        tail = column[n + 1 :]
+        assert len(tail) and np.isnan(tail).all()
+        assert all(math.isnan(_uplot_height(scale, v)) for v in tail), kind
+        assert all(_uplot_height(old, v) < 0 for v in tail)  # the plunge this replaces
+    for kind in ("position (mm)", "orientation (°)"):
+        last = data.column(f"{label} {kind}")[n]
+        assert 0 <= _uplot_height(scale, last) <= 1  # the curve's end is drawn, on the axis
+    decades = [_uplot_height(scale, 10.0**k) for k in range(-3, 5)]
+    np.testing.assert_allclose(decades, np.linspace(0, 1, 8), atol=1e-4)
 
 
 def test_plot_shades_refine_and_marks_restarts(puma):

@@ -403,6 +403,19 @@ def test_compare_in_the_page(served, tab: Tab):
     _until(lambda: "FABRIK" in tab.step_text() and "CCD" in tab.step_text(), 30, "both steps")
     n = max(its.values()) + 1
     _until(lambda: (_uplot_lengths(tab) or [0])[0] == n, 30, "both curves")
+    short = min(its, key=its.get)
+    if its[short] < n - 1:  # the method that finished first: its curve ends on the page
+        label = "FABRIK" if short == "fabrik" else "CCD"
+        k = [x["label"] for x in s.ui_result.plot.series].index(f"{label} position (mm)")
+        ends = tab.page.evaluate(
+            """([uuid, k, n]) => { const c = window.__viserTestpoints.uplots[uuid].chart;
+                const col = Array.from(c.data[k]);
+                return [Number.isFinite(col[n]), col.slice(n + 1).every(Number.isNaN),
+                        Number.isNaN(c.valToPos(NaN, 'y')),
+                        c.valToPos(col[n], 'y') <= c.valToPos(0.001, 'y')]; }""",
+            [s.ui_result.plot._impl.uuid, k, its[short]],
+        )
+        assert ends == [True, True, True, True], ends  # no sample after it, none drawn
     tab.shot("compare")
     before = _last_seq(s)
     tab.page.locator(f"input[id='{s.ui_setup.compare._impl.uuid}']").click()
