@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+import math
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -268,6 +268,51 @@ def test_plot_in_mm_and_degrees_with_whole_iterations(puma, far_solve):
     )
 
 
+def _uplot_height(scale: dict, v: float) -> float:
+    """Where uPlot 1.6 draws ``v`` on the y ``scale``, as a share of the axis (0 bottom, 1 top):
+    its getValPct for the log (3) and arcsinh (4) distributions, with uPlot's default clamp (a
+    log axis draws every value that is not positive, NaN included, at a tenth of its minimum).
+    NaN: no point, no line."""
+    lo, hi = scale["range"]
+    if scale["distr"] == 3:
+
+        def f(x: float) -> float:
+            return math.log10(x if x > 0 else lo / 10)  # NaN > 0 is false: clamped
+    else:
+        assert scale["distr"] == 4
+
+        def f(x: float) -> float:
+            return math.asinh(x / scale["asinh"])
+
+    return (f(v) - f(lo)) / (f(hi) - f(lo))
+
+
+def test_a_finished_method_draws_nothing_after_its_last_iteration(puma, far_solve):
+    """Compare mode: after the last iteration of the method that finished first, its curves
+    have no samples (NaN), and on the plot's y axis a NaN sample draws nothing, so each curve
+    ends at its last value; on the log axis used before, the same samples plunged below the
+    axis as if the error had reached zero. The axis is still log spaced over its decades."""
+    views = {m: _view(puma, far_solve, m) for m in far_solve}
+    data = plot.build_plot(views, {}, orientation=True)
+    short = min(far_solve, key=lambda m: far_solve[m].result.iterations)
+    n = far_solve[short].result.iterations
+    assert 0 < n < data.x_max  # the methods finish at different iterations
+    scale = plot.Y_SCALE
+    old = {"distr": 3, "range": plot.Y_RANGE}
+    label = traceview.METHOD_LABELS[short]
+    for kind in ("position (mm)", "orientation (°)", "joint travel (°)"):
+        column = data.column(f"{label} {kind}")
+        tail = column[n + 1 :]
+        assert len(tail) and np.isnan(tail).all()
+        assert all(math.isnan(_uplot_height(scale, v)) for v in tail), kind
+        assert all(_uplot_height(old, v) < 0 for v in tail)  # the plunge this replaces
+    for kind in ("position (mm)", "orientation (°)"):
+        last = data.column(f"{label} {kind}")[n]
+        assert 0 <= _uplot_height(scale, last) <= 1  # the curve's end is drawn, on the axis
+    decades = [_uplot_height(scale, 10.0**k) for k in range(-3, 5)]
+    np.testing.assert_allclose(decades, np.linspace(0, 1, 8), atol=1e-4)
+
+
 def test_plot_shades_refine_and_marks_restarts(puma):
     """Refine's iterations are a band (two edge series and a band fill); a restart is marked
     at its iteration."""
@@ -345,72 +390,75 @@ def test_planar_arms_are_detected():
             assert normal is None
 
 
-def test_latest_worker_drops_stale_jobs():
-    """50 submits during slow jobs run only a few, never two at once, the newest last."""
-    seen, active, overlap = [], [0], [False]
-    lock = threading.Lock()
-
-    def job(x):
-        with lock:
-            active[0] += 1
-            overlap[0] |= active[0] > 1
-        time.sleep(0.03)
-        seen.append(x)
-        with lock:
-            active[0] -= 1
-
-    w = LatestWorker({"solve": job})
-    try:
-        for i in range(50):
-            w.submit("solve", i)
-            time.sleep(0.002)
-        assert w.wait_idle(5)
-        assert seen[-1] == 49
-        assert len(seen) < 15 and not overlap[0]
-        assert seen == sorted(seen)
-        assert w.dropped["solve"] == 50 - len(seen)
-        w.submit("solve", 99)
-        w.discard("solve")  # a pending job superseded by another kind is dropped quietly
-    finally:
-        w.close()
+def test_latest_worker_replaces_a_pending_job():
+    """A job submitted while one of its kind waits replaces it, it is not queued: 50 submits to
+    a held worker leave one job, the newest, and running it runs only that one."""
+    seen = []
+    w = LatestWorker({"solve": seen.append}, threaded=False)
+    for i in range(50):
+        w.submit("solve", i)
+    assert w.pending("solve") and w.pending_payload("solve") == 49 and seen == []
+    assert w.dropped["solve"] == 49 and w.ran["solve"] == 0
+    assert w.run_pending() == 1 and seen == [49] and not w.pending("solve")
+    assert w.run_pending() == 0
+    w.submit("solve", 99)
+    w.discard("solve")  # a pending job superseded by another kind is dropped quietly
+    assert w.run_pending() == 0 and seen == [49] and w.dropped["solve"] == 49
+    w.close()
+    w.submit("solve", 100)
+    assert w.run_pending() == 0 and seen == [49]
+    with pytest.raises(RuntimeError):
+        LatestWorker({"solve": seen.append}).run_pending()
 
 
 def test_latest_worker_kind_order_and_errors():
-    """Pending kinds run in the handlers' order; a failing job does not stop the worker."""
+    """Pending kinds run in the handlers' order; a job's own submits run in the same drain; a
+    failing job does not stop the worker."""
     order = []
-    gate = threading.Event()
-
-    def slow(_):
-        gate.wait(2)
-
-    def boom(_):
-        order.append("boom")
-        raise RuntimeError("job failed")
-
     w = LatestWorker(
         {
-            "boom": boom,
-            "robot": lambda x: order.append(("robot", x)),
+            "boom": lambda _: order.append("boom") or 1 / 0,
+            "robot": lambda x: order.append(("robot", x)) or w.submit("solve", f"after {x}"),
             "solve": lambda x: order.append(("solve", x)),
-            "slow": slow,
-        }
+        },
+        threaded=False,
     )
+    w.submit("solve", 1)
+    w.submit("robot", "ur5")
+    w.submit("solve", 2)
+    assert w.run_pending() == 2
+    assert order == [("robot", "ur5"), ("solve", "after ur5")]  # its submit replaced solve 2
+    w.submit("solve", 3)
+    w.submit("boom")
+    assert w.run_pending() == 2
+    assert order[-2:] == ["boom", ("solve", 3)]
+    with pytest.raises(KeyError):
+        w.submit("nope")
+
+
+def test_latest_worker_thread_runs_the_newest_after_the_running_one():
+    """With its thread: submits while a job runs leave one job waiting, the newest, which runs
+    after the running one (events order the test, not time)."""
+    seen = []
+    running, gate = threading.Event(), threading.Event()
+
+    def job(x):
+        running.set()
+        assert gate.wait(60)  # a hang guard: the test opens the gate
+        seen.append(x)
+
+    w = LatestWorker({"solve": job})
     try:
-        w.submit("slow")
-        time.sleep(0.05)
-        w.submit("solve", 1)
-        w.submit("robot", "ur5")
-        w.submit("solve", 2)
+        w.submit("solve", 0)
+        assert running.wait(60)
+        for i in range(1, 50):
+            w.submit("solve", i)
+        assert w.pending_payload("solve") == 49 and w.dropped["solve"] == 48
         gate.set()
-        assert w.wait_idle(5)
-        assert order == [("robot", "ur5"), ("solve", 2)]
-        w.submit("boom")
-        w.submit("solve", 3)
-        assert w.wait_idle(5)
-        assert order[-2:] == ["boom", ("solve", 3)]
-        with pytest.raises(KeyError):
-            w.submit("nope")
+        assert w.wait_idle(60)
+        assert seen == [0, 49] and not w.pending("solve")
     finally:
+        gate.set()
         w.close()
 
 
