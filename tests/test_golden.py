@@ -56,3 +56,26 @@ def test_matches_the_reference(c: int) -> None:
     np.testing.assert_allclose(
         got.orientation_error[keep], _DATA[f"c{c}_orientation_error"][keep], rtol=1e-6, atol=1e-9
     )
+
+
+def test_table1_means_are_the_readmes():
+    """Table 1 on the seeded 7,200-target SCARA database (tolerance 0.01 m, the paper's
+    method, q0 = zeros, target i solved with seed i as ``bench table1`` does) keeps the means
+    the README reports: FABRIK 5.00, CCD 3.92 (the paper's 6.95 and 11.66 did not
+    reproduce; the README explains why)."""
+    from dqfabrik.bench import scara_database
+
+    db = scara_database(7200, seed=0)
+    chain = dqfabrik.robots.load("scara")
+    means = {}
+    for method in ("fabrik", "ccd"):
+        opt = dqfabrik.PAPER.replace(method=method, tol=0.01)
+        # Compiled (waiting for the compile if need be): 14,400 solves as plain Python would
+        # take minutes, and both runs give the same answers (tests/test_kernel.py).
+        res = [
+            dqfabrik.solve(chain, t, opt, seed=i, compiled=True) for i, t in enumerate(db.positions)
+        ]
+        assert all(r.converged for r in res)
+        means[method] = float(np.mean([r.iterations for r in res]))
+    assert means["fabrik"] == pytest.approx(5.00, abs=0.005)
+    assert means["ccd"] == pytest.approx(3.92, abs=0.005)
