@@ -42,6 +42,8 @@ from .traceview import METHOD_LABELS, METHODS, TraceView
 
 __all__ = ["Change", "Display", "Job", "Lesson", "Settings", "Solved", "run_job"]
 
+ARM_LABEL = "its pose before this target was set"
+"""Step 0's name for the start pose when it is the arm's pose at the time the target was set."""
 START_CHOICES = ("arm", "initial")
 """Where a lesson's solve starts: the arm's pose when the target was set, or the initial pose."""
 GRANULARITIES = ("iteration", "stage", "joint")
@@ -165,8 +167,9 @@ class Solved:
     ms: float
 
 
-def run_job(chain: dqfabrik.Chain, job: Job) -> dict[str, Solved]:
-    """Solve ``job`` on ``chain`` (pure: no lesson state is touched)."""
+def run_job(chain: dqfabrik.Chain, job: Job, compiled: bool | None = None) -> dict[str, Solved]:
+    """Solve ``job`` on ``chain`` (pure: no lesson state is touched). ``compiled``: as
+    :func:`dqfabrik.solve`'s (``None``: whichever path is ready; both give the same answers)."""
     methods = job.settings.methods() if job.kind == "lesson" else (job.settings.methods()[0],)
     options = job.settings.options()
     if job.kind == "follow":
@@ -177,7 +180,13 @@ def run_job(chain: dqfabrik.Chain, job: Job) -> dict[str, Solved]:
     for method in methods:
         t0 = time.perf_counter()
         res = dqfabrik.solve(
-            chain, job.target, options, method=method, q0=job.q0, trace=_trace_mode(job)
+            chain,
+            job.target,
+            options,
+            method=method,
+            q0=job.q0,
+            trace=_trace_mode(job),
+            compiled=compiled,
         )
         out[method] = Solved(method, res, job.q0, (time.perf_counter() - t0) * 1e3)
     return out
@@ -235,13 +244,14 @@ class Lesson:
         self.initial_q = chain.clip(chain.default_q())
         self.arm_q = self.initial_q.copy()
         self.origin_q = self.initial_q.copy()
+        self.origin_label = "the initial pose"
         self.follow_q: np.ndarray | None = None
         self.dragging = False
         self._grab_target = np.eye(4)
         self._pending_step: int | None = None
         self.teaching = False
         self.teach_q = self.initial_q.copy()
-        self._origin_before = self.origin_q
+        self._origin_before = (self.origin_q, self.origin_label)
         self._arm_before = self.arm_q
         self.solved: dict[str, Solved] = {}
         self.views: dict[str, TraceView] = {}
@@ -266,6 +276,7 @@ class Lesson:
         if self.views and np.allclose(pose, self.target, atol=1e-12):
             return self.rerun()
         self.origin_q = self.arm_q.copy()
+        self.origin_label = ARM_LABEL
         self.target = np.array(pose, dtype=float)
         return self._lesson_job()
 
@@ -281,12 +292,17 @@ class Lesson:
         q = saved.get("start_q")
         if q is not None and np.shape(q) == (self.chain.dof,):
             self.origin_q = np.array(q, dtype=float)
-            if self.settings.start == "initial":
+            self.origin_label = "the saved lesson's start pose"
+            if self.settings.start == "initial" and not np.array_equal(
+                self.origin_q, self.initial_q
+            ):  # saved from another initial pose: the saved pose is the start
                 self.settings = replace(self.settings, start="arm")
         else:
             self.origin_q = self.arm_q.copy()
+            self.origin_label = ARM_LABEL
         self.dragging = False
-        self._pending_step = int(saved.get("step", 0)) or None
+        self.teaching = False
+        self._pending_step = int(saved.get("step", 0))
         return self._lesson_job()
 
     def check_pose(self, wxyz: object, position: object) -> np.ndarray:
@@ -313,6 +329,7 @@ class Lesson:
     def use_as_start(self) -> Job:
         """The taught pose becomes the start pose: the lesson re-runs from it."""
         self.origin_q = self.teach_q.copy()
+        self.origin_label = "the pose set on the Joints sliders (Use as start pose)"
         self.settings = replace(self.settings, start="arm")
         self.teaching = False
         return self._lesson_job()
@@ -326,9 +343,10 @@ class Lesson:
         """The user grabbed the gizmo: remember the arm's pose (the release solves from it)."""
         self.teaching = False
         self.dragging = True
-        self._origin_before = self.origin_q.copy()
+        self._origin_before = (self.origin_q.copy(), self.origin_label)
         self._arm_before = self.arm_q.copy()
         self.origin_q = self.arm_q.copy()
+        self.origin_label = "its pose when the drag began"
         self.follow_q = self.arm_q.copy()
         self._grab_target = self.target.copy()
 
@@ -352,9 +370,10 @@ class Lesson:
             self.target = np.array(pose, dtype=float)
         if not was_dragging:
             self.origin_q = self.arm_q.copy()
+            self.origin_label = ARM_LABEL
         elif np.allclose(self.target, self._grab_target, atol=1e-12) and self.views:
             # Nothing moved: the lesson is as it was before the grab.
-            self.origin_q, self.arm_q = self._origin_before, self._arm_before
+            (self.origin_q, self.origin_label), self.arm_q = self._origin_before, self._arm_before
             self.follow_q = None
             return None
         return self._lesson_job()
@@ -414,9 +433,10 @@ class Lesson:
         return self.chain.clip(q) if self.settings.limits else q.copy()
 
     def start_label(self) -> str:
+        """What the start pose is, for step 0's sentence."""
         if self.settings.start == "initial":
             return "the initial pose (as in the paper's experiments)"
-        return "its pose before this target was set"
+        return self.origin_label
 
     def _lesson_job(self) -> Job:
         self._seq += 1

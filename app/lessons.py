@@ -3,47 +3,66 @@ paper's situations built in. No viser import.
 
 A lecturer prepares a class by saving lessons to files and loading them back; a file that
 comes from a browser is untrusted, so :func:`check` accepts only the fields below, of the
-right types and sizes, before anything reaches the lesson::
+right types and sizes, before anything reaches the lesson. Version 2 keeps the solver's options
+in dqfabrik's own vocabulary (:meth:`dqfabrik.Options.to_dict`) and the app's fields beside
+them::
 
-    {"dqfabrik_lesson": 1, "title": str, "note": str, "robot": str,
+    {"dqfabrik_lesson": 2, "title": str, "note": str, "robot": str,
      "target": 4x4 numbers (base frame, m), "start_q": dof numbers (rad),
-     "settings": {field: value, ...}, "step": int, "demo": "" | "circle-10" | "circle-30"}
+     "options": {"method", "orientation", "limits", "tol" (m), "orientation_tol" (rad),
+                 "max_iter", "refine", "fold_orientation", "ccd_order", "ccd_aim", "seed"},
+     "app": {"compare": bool, "start": "arm" | "initial", "granularity": ...},
+     "step": int, "demo": "" | "circle-10" | "circle-30"}
+
+The app's "Beyond the paper" is ``refine`` and ``fold_orientation`` together, so a file must
+have both on or both off; the app solves with ``ccd_aim`` least-squares and ``seed`` 0 only.
+Version 1 files (``"settings"`` in the app's own fields, ``beyond`` for the two stages) still
+open. Numbers are written as Python writes floats (the shortest text that reads back as the
+same float), so that a reopened lesson solves exactly the saved problem.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, fields
+from dataclasses import fields
 
 import numpy as np
 
 import dqfabrik
-from dqfabrik.options import FIELDS
+from dqfabrik.options import FIELDS, NAMES, Options
 
 from .lesson import CCD_ORDERS, GRANULARITIES, START_CHOICES, Lesson, Settings
 from .traceview import METHODS
 
-__all__ = ["MAX_BYTES", "builtin_lessons", "check", "dumps", "loads", "snapshot"]
+__all__ = ["MAX_BYTES", "VERSION", "builtin_lessons", "check", "dumps", "loads", "snapshot"]
 
-VERSION = 1
+VERSION = 2
+VERSIONS = (1, 2)
 MAX_BYTES = 64_000
 """A lesson file is a few hundred bytes; anything larger is refused unread."""
 DEMOS = ("", "circle-10", "circle-30")
 _CHOICES = {"method": METHODS, "start": START_CHOICES, "granularity": GRANULARITIES,
             "ccd_order": CCD_ORDERS}  # fmt: skip
+APP_FIELDS = ("compare", "start", "granularity")
+"""The lesson's own fields beside the solver's options (version 2's ``"app"``)."""
+_APP_FIXED = {"ccd_aim": "least-squares", "seed": 0}
+"""Options the app does not offer: a file must have these values."""
 
 
 def snapshot(lesson: Lesson, robot: str, title: str = "", note: str = "") -> dict:
-    """The lesson on screen as a saved-lesson dict (the start pose it solves from)."""
+    """The lesson on screen as a saved-lesson dict (version 2): the start pose it solves from,
+    its options in dqfabrik's vocabulary, the app's fields and the step."""
+    settings = lesson.settings
     return {
         "dqfabrik_lesson": VERSION,
         "title": title,
         "note": note,
         "robot": robot,
-        "target": np.round(lesson.target, 12).tolist(),
-        "start_q": np.round(lesson.start_q(), 12).tolist(),
-        "settings": asdict(lesson.settings),
+        "target": np.asarray(lesson.target, dtype=float).tolist(),
+        "start_q": np.asarray(lesson.start_q(), dtype=float).tolist(),
+        "options": settings.options().to_dict(),
+        "app": {name: getattr(settings, name) for name in APP_FIELDS},
         "step": int(lesson.step),
         "demo": "",
     }
@@ -74,29 +93,11 @@ def _numbers(value: object, shape: tuple[int, ...], what: str) -> np.ndarray:
     return arr
 
 
-def check(data: object, robots: tuple[str, ...] | None = None) -> dict:
-    """A validated copy of a saved lesson (``ValueError`` naming the bad field otherwise).
-
-    ``robots``: the robot names the app can show (default: the shipped ones).
-    """
-    if not isinstance(data, dict) or data.get("dqfabrik_lesson") != VERSION:
-        raise ValueError('not a dqfabrik lesson (no "dqfabrik_lesson": 1)')
-    robots = robots or tuple(dqfabrik.robots.names())
-    robot = data.get("robot")
-    if robot not in robots:
-        raise ValueError(f"robot {robot!r} is not one of {', '.join(robots)}")
-    target = _numbers(data.get("target"), (4, 4), "target")
-    rot = target[:3, :3]
-    if np.abs(rot @ rot.T - np.eye(3)).max() > 1e-6 or np.abs(target[3] - [0, 0, 0, 1]).max():
-        raise ValueError("target must be a rigid (4, 4) pose")
-    if np.linalg.norm(target[:3, 3]) > 100.0:
-        raise ValueError("target is more than 100 m from the base")
-    q = data.get("start_q")
-    start_q = None if q is None else _numbers(q, (np.size(q),), "start_q")
-    settings = data.get("settings", {})
+def _v1_settings(settings: object) -> dict:
+    """A version-1 ``"settings"`` object (the app's fields, SI units) checked field by field."""
     if not isinstance(settings, dict):
         raise ValueError("settings must be an object")
-    known = {f.name: f for f in fields(Settings)}
+    known = {f.name for f in fields(Settings)}
     clean = {}
     for key, value in settings.items():
         if key not in known:
@@ -109,14 +110,84 @@ def check(data: object, robots: tuple[str, ...] | None = None) -> dict:
             if not isinstance(value, bool):
                 raise ValueError(f"setting {key} must be true or false")
         else:
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ValueError(f"setting {key} must be a number")
-            field = FIELDS[key]  # the panel's range, in the panel's units
-            try:
-                value = field.si(field.shown(value) if not field.integer else value)
-            except ValueError as exc:
-                raise ValueError(f"setting {key} ({field.label.lower()}) {exc}") from None
+            clean[key] = _number(key, value)
+            continue
         clean[key] = value
+    return clean
+
+
+def _number(key: str, value: object) -> float | int:
+    """A numeric option (SI units) inside the panel's range (:data:`dqfabrik.options.FIELDS`)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(f"setting {key} must be a number")
+    field = FIELDS[key]  # the panel's range, in the panel's units
+    try:
+        return field.si(field.shown(value) if not field.integer else value)
+    except ValueError as exc:
+        raise ValueError(f"setting {key} ({field.label.lower()}) {exc}") from None
+
+
+def _v2_settings(options: object, app: object) -> dict:
+    """Version 2's ``"options"`` (dqfabrik's vocabulary) and ``"app"`` as the lesson's
+    :class:`~app.lesson.Settings` fields (``beyond`` derived from refine and fold_orientation)."""
+    if not isinstance(options, dict):
+        raise ValueError("options must be an object")
+    unknown = sorted(set(options) - set(NAMES))
+    if unknown:
+        raise ValueError(f"unknown option {unknown[0]!r}")
+    numbers = {k: _number(k, v) for k, v in options.items() if k in FIELDS}
+    try:
+        opt = Options.from_dict({**options, **numbers})
+    except dqfabrik.DQFabrikError as exc:
+        raise ValueError(f"options: {exc}") from None
+    if opt.refine != opt.fold_orientation:
+        raise ValueError(
+            "options refine and fold_orientation must be both true (Beyond the paper) or both "
+            "false (the paper's method): the app switches them together"
+        )
+    for key, value in _APP_FIXED.items():
+        if getattr(opt, key) != value:
+            raise ValueError(f"option {key} must be {value!r} (the app offers no other)")
+    if not isinstance(app, dict):
+        raise ValueError("app must be an object")
+    unknown = sorted(set(app) - set(APP_FIELDS))
+    if unknown:
+        raise ValueError(f"unknown app field {unknown[0]!r}")
+    clean = _v1_settings(app)
+    for name in ("method", "orientation", "limits", "tol", "orientation_tol", "max_iter",
+                 "ccd_order"):  # fmt: skip
+        clean[name] = getattr(opt, name)
+    clean["beyond"] = opt.refine
+    return clean
+
+
+def check(data: object, robots: tuple[str, ...] | None = None) -> dict:
+    """A validated copy of a saved lesson, version 1 or 2 (``ValueError`` naming the bad field
+    otherwise). Its ``"settings"`` are :class:`~app.lesson.Settings` fields.
+
+    ``robots``: the robot names the app can show (default: the shipped ones).
+    """
+    version = data.get("dqfabrik_lesson") if isinstance(data, dict) else None
+    if isinstance(version, bool) or version not in VERSIONS:
+        raise ValueError('not a dqfabrik lesson (no "dqfabrik_lesson": 1 or 2)')
+    robots = robots or tuple(dqfabrik.robots.names())
+    robot = data.get("robot")
+    if robot not in robots:
+        raise ValueError(f"robot {robot!r} is not one of {', '.join(robots)}")
+    target = _numbers(data.get("target"), (4, 4), "target")
+    rot = target[:3, :3]
+    if np.abs(rot @ rot.T - np.eye(3)).max() > 1e-6 or np.abs(target[3] - [0, 0, 0, 1]).max():
+        raise ValueError("target must be a rigid (4, 4) pose")
+    if np.linalg.norm(target[:3, 3]) > 100.0:
+        raise ValueError("target is more than 100 m from the base")
+    q = data.get("start_q")
+    start_q = None if q is None else _numbers(q, (np.size(q),), "start_q")
+    if version == 1:
+        clean = _v1_settings(data.get("settings", {}))
+    else:
+        if "settings" in data:
+            raise ValueError('a version 2 lesson has "options" and "app", not "settings"')
+        clean = _v2_settings(data.get("options", {}), data.get("app", {}))
     step = data.get("step", 0)
     if isinstance(step, bool) or not isinstance(step, int) or step < 0:
         raise ValueError("step must be a whole number >= 0")
@@ -163,6 +234,7 @@ def builtin_lessons() -> dict[str, dict]:
     out = {}
 
     def add(title, robot, target, settings, note, demo="", step=0):
+        fields = Settings(**settings)  # the lesson's defaults, with these changes
         out[title] = check(
             {
                 "dqfabrik_lesson": VERSION,
@@ -170,7 +242,8 @@ def builtin_lessons() -> dict[str, dict]:
                 "note": note,
                 "robot": robot,
                 "target": np.asarray(target).tolist(),
-                "settings": settings,
+                "options": fields.options().to_dict(),
+                "app": {name: getattr(fields, name) for name in APP_FIELDS},
                 "step": step,
                 "demo": demo,
             }

@@ -53,16 +53,26 @@ def test_round_trip_through_a_file():
 @pytest.mark.parametrize(
     "change, message",
     [
-        ({"dqfabrik_lesson": 2}, "not a dqfabrik lesson"),
+        ({"dqfabrik_lesson": 3}, "not a dqfabrik lesson"),
+        ({"dqfabrik_lesson": True}, "not a dqfabrik lesson"),
         ({"robot": "../../etc/passwd"}, "robot"),
         ({"target": [[1, 0], [0, 1]]}, "target"),
         ({"target": np.full((4, 4), np.nan).tolist()}, "target"),
         ({"target": (2 * np.eye(4)).tolist()}, "rigid"),
-        ({"settings": {"tol": -1}}, "tol"),
-        ({"settings": {"max_iter": 2.5}}, "max_iter"),
-        ({"settings": {"method": "newton"}}, "method"),
-        ({"settings": {"limits": "yes"}}, "limits"),
-        ({"settings": {"__class__": 1}}, "unknown setting"),
+        ({"options": {"tol": -1}}, "tol"),
+        ({"options": {"tol": "1"}}, "tol"),
+        ({"options": {"max_iter": 2.5}}, "max_iter"),
+        ({"options": {"max_iter": 10**6}}, "max_iter"),
+        ({"options": {"method": "newton"}}, "method"),
+        ({"options": {"limits": "yes"}}, "limits"),
+        ({"options": {"refine": True, "fold_orientation": False}}, "both"),
+        ({"options": {"ccd_aim": "classic"}}, "ccd_aim"),
+        ({"options": {"seed": 3}}, "seed"),
+        ({"options": {"__class__": 1}}, "unknown option"),
+        ({"options": []}, "options must be an object"),
+        ({"app": {"start": "elsewhere"}}, "start"),
+        ({"app": {"tol": 0.1}}, "unknown app field"),
+        ({"settings": {"tol": 0.1}}, "version 2"),
         ({"step": -1}, "step"),
         ({"demo": "rm -rf"}, "demo"),
         ({"note": "x" * 5000}, "note"),
@@ -72,13 +82,35 @@ def test_bad_lesson_files_are_refused(change, message):
     """Every field is checked: wrong types, shapes, ranges and names are refused by name."""
     good = snapshot(Lesson(dqfabrik.robots.load("puma560")), "puma560")
     good["target"] = np.asarray(good["target"]).tolist()
+    bad = {**good, **change}
+    for part in ("options", "app"):  # a change to one option keeps the others
+        if isinstance(change.get(part), dict):
+            bad[part] = {**good[part], **change[part]}
     with pytest.raises(ValueError, match=message):
-        loads(json.dumps({**good, **change}))
+        loads(json.dumps(bad))
     with pytest.raises(ValueError, match="at most"):
         loads(" " * (MAX_BYTES + 1))
     with pytest.raises(ValueError, match="JSON"):
         loads("{not json")
     check(json.loads(json.dumps(good)))  # the good one passes
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"settings": {"tol": -1}}, "tol"),
+        ({"settings": {"max_iter": 2.5}}, "max_iter"),
+        ({"settings": {"method": "newton"}}, "method"),
+        ({"settings": {"limits": "yes"}}, "limits"),
+        ({"settings": {"__class__": 1}}, "unknown setting"),
+    ],
+)
+def test_bad_version_1_files_are_refused(change, message):
+    """Version 1's settings are checked as before."""
+    v1 = {"dqfabrik_lesson": 1, "robot": "puma560", "target": np.eye(4).tolist()}
+    check(v1)
+    with pytest.raises(ValueError, match=message):
+        check({**v1, **change})
 
 
 def test_builtin_situations_open(builtins):

@@ -1,0 +1,132 @@
+"""Replays (issue 15, items 5 and 6): a saved lesson reopens as it was saved, and a target
+loaded from the experiment panel solves to the run's numbers, on both solver paths.
+
+A lesson is saved and opened through the functions the page's buttons call
+(:func:`app.lessons.snapshot` and :func:`~app.lessons.dumps` on Save, :func:`~app.lessons.loads`
+and :meth:`app.lesson.Lesson.restore` on Open); the jobs run with ``compiled=False`` (plain
+Python) and ``compiled=True`` (numba), crossed: saved on one path, reopened on the other.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import dqfabrik
+from app.lesson import Lesson, run_job
+from app.lessons import check, dumps, loads, snapshot
+
+PATHS = (False, True)
+
+
+def _run(lesson: Lesson, job, compiled: bool) -> None:
+    solved = run_job(lesson.chain, job, compiled=compiled)
+    assert all(s.result.compiled is compiled for s in solved.values())
+    assert lesson.accept(job, solved)
+
+
+@pytest.fixture(scope="module")
+def puma() -> dqfabrik.Chain:
+    return dqfabrik.robots.load("puma560")
+
+
+def _numbers(lesson: Lesson) -> dict:
+    return {
+        m: (s.result.iterations, s.result.attempts, s.result.converged)
+        for m, s in lesson.solved.items()
+    }
+
+
+def _reopened(chain, text: str, compiled: bool) -> Lesson:
+    lesson = Lesson(chain)
+    _run(lesson, lesson.rerun(), compiled)
+    _run(lesson, lesson.restore(loads(text)), compiled)
+    return lesson
+
+
+@pytest.mark.parametrize("saved_on", PATHS)
+@pytest.mark.parametrize(
+    "changes, step",
+    [
+        ((), 0),  # the paper's method on PUMA's far preset: the budget runs out (200 it)
+        ((), 37),
+        ((("compare", True), ("granularity", "iteration")), 0),
+        ((("beyond", True), ("granularity", "joint"), ("tol_mm", 0.5)), 5),
+        ((("method", "ccd"), ("start", "initial")), 12),
+    ],
+)
+def test_a_saved_lesson_reopens_as_it_was_saved(puma, saved_on, changes, step):
+    """Save at a step, reopen on the other path too: the same start pose, settings,
+    iterations, attempts and convergence per method, the same step and the same text."""
+    lesson = Lesson(puma)
+    _run(lesson, lesson.rerun(), saved_on)
+    for key in ("far", "mid", "far"):
+        _run(lesson, lesson.set_target(lesson.presets[key]), saved_on)
+    for name, value in changes:
+        change = lesson.change(name, value)
+        assert change.accepted, change.message
+        _run(lesson, change.job, saved_on)
+    assert lesson.set_step(step) == step
+    shown = lesson.display()
+    text = dumps(snapshot(lesson, "puma560", title="t"))
+    assert json.loads(text)["dqfabrik_lesson"] == 2
+    for compiled in PATHS:
+        again = _reopened(puma, text, compiled)
+        assert again.settings == lesson.settings
+        np.testing.assert_array_equal(again.start_q(), lesson.start_q())
+        np.testing.assert_array_equal(again.target, lesson.target)
+        assert _numbers(again) == _numbers(lesson)
+        assert again.step == step
+        seen = again.display()
+        assert seen.last_step == shown.last_step
+        assert seen.rows == shown.rows
+        # Step 0 names the start pose: the saved lesson's (only the label differs).
+        assert seen.text.replace("the saved lesson's start pose", "START") == shown.text.replace(
+            lesson.start_label(), "START"
+        )
+        for m in lesson.solved:
+            np.testing.assert_allclose(
+                again.solved[m].result.q, lesson.solved[m].result.q, atol=1e-9
+            )
+
+
+def test_the_paper_far_target_fails_on_both_paths_alike(puma):
+    """The case of the report (137 iterations saved, 140 reopened): the same numbers on both
+    paths, saved at step 0 and reopened at step 0 (it reopened at the last step)."""
+    numbers = []
+    for compiled in PATHS:
+        lesson = Lesson(puma)
+        _run(lesson, lesson.rerun(), compiled)
+        _run(lesson, lesson.set_target(lesson.presets["far"]), compiled)
+        lesson.set_step(0)
+        again = _reopened(puma, dumps(snapshot(lesson, "puma560")), not compiled)
+        assert again.step == 0 and again.display().text.startswith("**Step 0, start.**")
+        numbers.append(_numbers(again))
+    assert numbers[0] == numbers[1]
+
+
+def test_version_1_files_still_open(puma):
+    """A version-1 file (the app's settings, ``beyond`` for both stages) opens with refine and
+    fold_orientation as ``beyond`` says."""
+    for beyond in (False, True):
+        v1 = {
+            "dqfabrik_lesson": 1,
+            "robot": "puma560",
+            "target": Lesson(puma).presets["far"].tolist(),
+            "start_q": puma.clip(puma.default_q()).tolist(),
+            "settings": {"beyond": beyond, "tol": 0.002, "granularity": "iteration"},
+            "step": 3,
+        }
+        saved = check(json.loads(json.dumps(v1)))
+        lesson = Lesson(puma)
+        _run(lesson, lesson.rerun(), False)
+        _run(lesson, lesson.restore(saved), False)
+        opt = lesson.settings.options()
+        assert (opt.refine, opt.fold_orientation) == (beyond, beyond)
+        assert opt.tol == 0.002 and lesson.step == 3
+        # Saved again, it is a version 2 file in dqfabrik's vocabulary.
+        v2 = snapshot(lesson, "puma560")
+        assert v2["options"] == opt.to_dict()
+        assert v2["app"] == {"compare": False, "start": "arm", "granularity": "iteration"}
