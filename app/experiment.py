@@ -45,6 +45,7 @@ import numpy as np
 import dqfabrik
 from dqfabrik.bench.experiment import Experiment, run_experiment, write_csv
 from dqfabrik.bench.experiments import PAPER_TABLE1
+from dqfabrik.options import FIELDS
 
 from .lesson import Settings
 from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS
@@ -64,6 +65,9 @@ __all__ = [
     "histogram_columns",
     "nearest_to_ray",
     "pick",
+    "replay_note",
+    "run_differences",
+    "run_start",
     "table_html",
     "target_pose",
 ]
@@ -414,6 +418,58 @@ def describe_target(exp: Experiment, i: int) -> str:
         f"{float(exp.distance_from_base[i]):.3f} m from the first axis; in the run: "
         + ", ".join(parts)
         + "."
+    )
+
+
+RUN_START_LABEL = "the experiment run's start pose (the initial pose)"
+"""Step 0's name for the start pose of a target loaded from a run."""
+
+
+def run_start(exp: Experiment) -> np.ndarray:
+    """The start pose ``(dof,)`` (rad) every target of ``exp`` was solved from."""
+    return np.array(exp.settings["q0"], dtype=float)
+
+
+def _shown(name: str, value: object) -> str:
+    field = FIELDS.get(name)
+    if field is not None:
+        unit = "" if field.unit == "iterations" else f" {field.unit}"
+        return f"{field.label.lower()} {field.shown(value):.4g}{unit}"
+    if isinstance(value, bool):
+        return f"{name.replace('_', ' ')} {'on' if value else 'off'}"
+    return f"{name.replace('_', ' ')} {value}"
+
+
+def run_differences(exp: Experiment, settings: Settings, i: int | None = None) -> list[str]:
+    """What differs between how ``exp`` solved its targets (target ``i``'s when given) and
+    how the lesson would solve one now with ``settings`` from :func:`run_start`: one phrase
+    per difference ("tolerance 2 mm (the run: 1 mm)"); empty when the lesson solves the target
+    exactly as the run did (the same options, start pose and seed)."""
+    now = experiment_options(settings, run_start(exp))
+    run = dict(exp.settings)
+    out = []
+    for name in sorted(set(now) | set(run)):
+        if name == "q0":
+            continue
+        a, b = now.get(name), run.get(name)
+        if a != b:
+            out.append(f"{_shown(name, a)} (the run: {_shown(name, b)})")
+    if exp.exact and i is not None and int(max(r.attempts[i] for r in exp.runs.values())) > 1:
+        out.append(f"restarts seeded 0 (the run seeded this target's restarts {i})")
+    return out
+
+
+def replay_note(exp: Experiment, settings: Settings, i: int) -> str:
+    """The panel's sentence on how a loaded target is solved against how the run solved it."""
+    diffs = run_differences(exp, settings, i)
+    if not diffs:
+        return (
+            "Loaded into the lesson from the run's start pose (the initial pose) with the run's "
+            "settings and seed: the lesson's solve is the run's."
+        )
+    return (
+        "Loaded into the lesson from the run's start pose (the initial pose), but the lesson's "
+        "settings differ from the run's: " + "; ".join(diffs) + ". Its numbers can differ."
     )
 
 

@@ -20,6 +20,7 @@ import viser
 from dqfabrik.bench.experiment import Experiment
 
 from .experiment import (
+    RUN_START_LABEL,
     ExperimentRunner,
     check_index,
     check_n,
@@ -30,6 +31,8 @@ from .experiment import (
     histogram_columns,
     nearest_to_ray,
     pick,
+    replay_note,
+    run_start,
     table_html,
     target_pose,
 )
@@ -72,14 +75,15 @@ class ExperimentPanel:
     """The experiment folder of one session ``target`` (a client, or the server for all tabs).
 
     ``lesson()`` returns the session's lesson (``None`` while the first robot loads);
-    ``load_target(pose (4, 4))`` sets it as the lesson's target and solves.
+    ``load_target(pose (4, 4), q0 (dof,), label)`` sets it as the lesson's target, solved from
+    ``q0`` (step 0 calls it ``label``).
     """
 
     def __init__(
         self,
         target: viser.ViserServer | viser.ClientHandle,
         lesson: Callable[[], Lesson | None],
-        load_target: Callable[[np.ndarray], None],
+        load_target: Callable[[np.ndarray, np.ndarray, str], None],
     ) -> None:
         self.target = target
         self._lesson = lesson
@@ -247,9 +251,11 @@ class ExperimentPanel:
             if exp is None or lesson is None or not 0 <= int(i) < len(exp):
                 return False
             pose = target_pose(exp, int(i), lesson.target)
-            self.picked.content = describe_target(exp, int(i))
+            note = replay_note(exp, lesson.settings, int(i))
+            self.picked.content = describe_target(exp, int(i)) + " " + note
             self._show_index(int(i))
-        self._load_target(pose)  # outside the panel's lock: it takes the session's
+        # The run's start pose, so that the lesson solves the target as the run did.
+        self._load_target(pose, run_start(exp), RUN_START_LABEL)  # takes the session's lock
         return True
 
     def close(self) -> None:

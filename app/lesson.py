@@ -280,6 +280,18 @@ class Lesson:
         self.target = np.array(pose, dtype=float)
         return self._lesson_job()
 
+    def set_target_from(self, pose: np.ndarray, q0: np.ndarray, label: str) -> Job:
+        """A target solved from the start pose ``q0`` (rad), which step 0 calls ``label``: a
+        target loaded from an experiment, from the pose the run started at."""
+        self.dragging = False
+        self.teaching = False
+        self.target = np.array(pose, dtype=float)
+        self.origin_q = np.array(q0, dtype=float)
+        self.origin_label = label
+        if self.settings.start == "initial" and not np.array_equal(self.origin_q, self.initial_q):
+            self.settings = replace(self.settings, start="arm")
+        return self._lesson_job()
+
     def restore(self, saved: dict) -> Job:
         """Open a checked saved lesson (:func:`app.lessons.check`) on this robot: its settings,
         target and start pose; the step is shown once its solve is in."""

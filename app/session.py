@@ -127,7 +127,7 @@ class Session:
         self.ui_target = panel.target_folder(gui)
         self.ui_solver = panel.solver_folder(gui, self._settings)
         self.ui_circle = panel.circle_folder(gui)
-        self.experiment = ExperimentPanel(target, lambda: self.lesson, self.set_target)
+        self.experiment = ExperimentPanel(target, lambda: self.lesson, self._set_target_from)
         self._builtin = builtin_lessons()
         self.ui_lessons = panel.lessons_folder(gui, list(self._builtin))
         self.worker = _worker(self)
@@ -157,6 +157,17 @@ class Session:
             job = self.lesson.set_target(pose)
             self._show_target(pose)
             self._submit(job)  # under the lock: no one sees the new target without its job
+
+    def _set_target_from(self, pose: np.ndarray, q0: np.ndarray, label: str) -> None:
+        """A target solved from start pose ``q0`` (an experiment's target, from its run's)."""
+        self._circle = None
+        with self.lock:
+            if self.lesson is None:
+                return
+            job = self.lesson.set_target_from(pose, q0, label)
+            self._sync_settings()
+            self._show_target(pose)
+            self._submit(job)
 
     def open_lesson(self, saved: dict) -> None:
         """Open a checked saved lesson (:func:`app.lessons.check`): robot, target, start pose,

@@ -130,3 +130,68 @@ def test_version_1_files_still_open(puma):
         v2 = snapshot(lesson, "puma560")
         assert v2["options"] == opt.to_dict()
         assert v2["app"] == {"compare": False, "start": "arm", "granularity": "iteration"}
+
+
+# ----------------------------------------------------------------- experiment targets
+
+
+@pytest.fixture(scope="module")
+def puma_run(puma):
+    """A run of 40 puma560 targets in the lesson's settings (the paper's method), compiled."""
+    from app.experiment import ExperimentRunner
+
+    dqfabrik.warmup()  # the compiled path (the plain one gives the same answers, slower)
+    lesson = Lesson(puma)
+    runner = ExperimentRunner()
+    runner.start(puma, 40, "random", lesson.settings, lesson.initial_q)
+    assert runner.wait(600)
+    assert runner.result is not None, runner.error
+    return runner.result
+
+
+@pytest.mark.parametrize("compiled", PATHS)
+def test_a_target_loaded_from_the_run_has_the_runs_numbers(puma, puma_run, compiled):
+    """The slowest FABRIK, slowest CCD and most different targets, loaded as the panel loads
+    them (after moving the arm elsewhere, with start set to the arm's pose): both methods
+    need the iterations the run reported, and the panel says nothing differs."""
+    from app.experiment import RUN_START_LABEL, pick, replay_note, run_start, target_pose
+
+    exp = puma_run
+    lesson = Lesson(puma)
+    _run(lesson, lesson.rerun(), compiled)
+    _run(lesson, lesson.set_target(lesson.presets["far"]), compiled)  # the arm is elsewhere
+    _run(lesson, lesson.change("compare", True).job, compiled)
+    for key in ("slowest-fabrik", "slowest-ccd", "difference"):
+        i = pick(exp, key)
+        note = replay_note(exp, lesson.settings, i)
+        assert "the lesson's solve is the run's" in note
+        job = lesson.set_target_from(target_pose(exp, i, lesson.target), run_start(exp), "x")
+        _run(lesson, job, compiled)
+        for m, run in exp.runs.items():
+            res = lesson.solved[m].result
+            assert (res.iterations, res.attempts, res.converged) == (
+                int(run.iterations[i]),
+                int(run.attempts[i]),
+                bool(run.converged[i]),
+            ), (key, m)
+            np.testing.assert_allclose(res.q, run.q[i], atol=1e-9)
+    assert RUN_START_LABEL  # step 0's label for such a start (the panel passes it)
+
+
+def test_the_panel_says_what_differs_from_the_run(puma, puma_run):
+    """A setting changed after the run: the note names it, with both values."""
+    from app.experiment import replay_note, run_differences
+
+    lesson = Lesson(puma)
+    for name, value, words in (
+        ("tol_mm", 2.0, "tolerance 2 mm (the run: tolerance 1 mm)"),
+        ("max_iter", 50, "max iterations 50 (the run: max iterations 200)"),
+        ("beyond", True, "refine on (the run: refine off)"),
+    ):
+        changed = Lesson(puma)
+        assert changed.change(name, value).accepted
+        diffs = run_differences(puma_run, changed.settings)
+        assert words in diffs, diffs
+        assert words in replay_note(puma_run, changed.settings, 0)
+        assert "can differ" in replay_note(puma_run, changed.settings, 0)
+    assert run_differences(puma_run, lesson.settings) == []
