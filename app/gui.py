@@ -84,8 +84,15 @@ class LessonControls:
     instructions: viser.GuiMarkdownHandle
     key: viser.GuiHtmlHandle
     status: viser.GuiMarkdownHandle
+    beyond: viser.GuiButtonHandle
     projector: viser.GuiCheckboxHandle
     style: viser.GuiHtmlHandle
+
+
+def beyond_label(offer: dict[str, int]) -> str:
+    """The one-click button's label: what Beyond the paper would take, per method."""
+    its = ", ".join(f"{METHOD_LABELS[m]} {n} it" for m, n in offer.items())
+    return f"Switch on Beyond the paper ({its})"
 
 
 def lesson_folder(gui: viser.GuiApi) -> LessonControls:
@@ -94,6 +101,13 @@ def lesson_folder(gui: viser.GuiApi) -> LessonControls:
         instructions = gui.add_markdown(INSTRUCTIONS)
         key = gui.add_html(colour_key())
         status = gui.add_markdown("")
+        beyond = gui.add_button(
+            "Switch on Beyond the paper",
+            icon=viser.Icon.BULB,
+            visible=False,
+            hint="Re-run this target from the same start with the refine stage and the folded "
+            "passes (the panel's Beyond the paper)",
+        )
         projector = gui.add_checkbox(
             "Projector",
             False,
@@ -101,7 +115,7 @@ def lesson_folder(gui: viser.GuiApi) -> LessonControls:
             "with the button at its top right)",
         )
         style = gui.add_html("")
-    return LessonControls(instructions, key, status, projector, style)
+    return LessonControls(instructions, key, status, beyond, projector, style)
 
 
 STEP_ID = "dqf-step"

@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, replace
+from dataclasses import field as dataclass_field
 from typing import Any
 
 import numpy as np
@@ -35,6 +36,7 @@ import dqfabrik
 from dqfabrik import dq
 from dqfabrik.options import DEFAULT, FIELDS, PAPER, CcdOrder, Options, Stage
 
+from .diagnosis import Diagnosis, diagnose
 from .plot import PlotData, build_plot
 from .poses import checked_pose
 from .targets import plane_normal, presets
@@ -159,12 +161,14 @@ class Job:
 
 @dataclass(frozen=True)
 class Solved:
-    """One method's answer to a job: the result (with its trace for lesson jobs) and its time."""
+    """One method's answer to a job: the result (with its trace for lesson jobs), its time,
+    and for a lesson job that missed its target, why (:func:`app.diagnosis.diagnose`)."""
 
     method: str
     result: dqfabrik.IKResult
     q0: np.ndarray
     ms: float
+    diagnosis: Diagnosis = Diagnosis()
 
 
 def run_job(chain: dqfabrik.Chain, job: Job, compiled: bool | None = None) -> dict[str, Solved]:
@@ -188,7 +192,11 @@ def run_job(chain: dqfabrik.Chain, job: Job, compiled: bool | None = None) -> di
             trace=_trace_mode(job),
             compiled=compiled,
         )
-        out[method] = Solved(method, res, job.q0, (time.perf_counter() - t0) * 1e3)
+        ms = (time.perf_counter() - t0) * 1e3
+        why = Diagnosis()
+        if job.kind == "lesson" and not res.converged:  # the checks its reason names
+            why = diagnose(chain, res, job.target, job.q0, options.replace(method=method), compiled)
+        out[method] = Solved(method, res, job.q0, ms, why)
     return out
 
 
@@ -211,7 +219,9 @@ class Display:
         step, last_step: the step slider (rows in single mode, iterations in compare mode).
         text: what the step does (markdown). reasons: per method, why the target was not met
             ("" when it was). out_of_reach: draw the reach sphere.
-        plot: the error plot.
+        plot: the error plot. offer: per method that failed in the paper's method where
+            Beyond the paper converges from the same start, its iterations (the panel offers
+            the switch).
     """
 
     following: bool
@@ -224,6 +234,7 @@ class Display:
     reasons: dict[str, str]
     out_of_reach: bool
     plot: PlotData | None
+    offer: dict[str, int] = dataclass_field(default_factory=dict)
 
 
 class Lesson:
@@ -585,13 +596,13 @@ class Lesson:
                 )
             text = v.describe(rows[m], head)
             marks = {m: int(v.iteration[rows[m]])}
-        reasons = {
-            m: unmet_reason(self.chain, s, self.target, self.settings)
-            for m, s in self.solved.items()
-        }
+        reasons = {m: s.diagnosis.text for m, s in self.solved.items()}
         far = self.target_distance() > self.chain.reach + self.settings.tol
         plot = build_plot(self.views, marks, self.settings.orientation)
-        return Display(False, q, dict(self.views), rows, self.step, last, text, reasons, far, plot)
+        offer = {} if self.settings.beyond else beyond_offer(self.solved)
+        return Display(
+            False, q, dict(self.views), rows, self.step, last, text, reasons, far, plot, offer
+        )
 
     def _compare_text(self, rows: dict[str, int]) -> str:
         parts = []
@@ -615,32 +626,11 @@ class Lesson:
         return int(self.solved[method].result.iterations)
 
 
-def unmet_reason(
-    chain: dqfabrik.Chain, solved: Solved, target: np.ndarray, settings: Settings
-) -> str:
-    """Why ``solved`` did not meet ``target`` ("" when it did), in one sentence."""
-    res = solved.result
-    if res.converged:
-        return ""
-    home = dq.translation(chain.offsets[0])
-    dist = float(np.linalg.norm(np.asarray(target)[:3, 3] - home))
-    if dist > chain.reach + settings.tol:
-        return (
-            f"Out of reach: the target is {dist:.3f} m from the first joint, and the arm reaches "
-            f"{chain.reach:.3f} m at full stretch (grey sphere)."
-        )
-    parts = []
-    if res.position_error <= settings.tol and settings.orientation:
-        parts.append(
-            "the position is met but this orientation is not attainable here "
-            "(try turning Orientation control off)"
-        )
-    pinned = [chain.joint_names[j] for j in np.flatnonzero(res.limited)]
-    if pinned:
-        parts.append("joints pinned at their limits: " + ", ".join(pinned))
-    if res.iterations >= settings.max_iter:
-        parts.append(f"the budget of {settings.max_iter} iterations ran out")
-    elif not parts:
-        parts.append(f"the solver stalled ({res.attempts} attempts)")
-    text = "; ".join(parts)
-    return text[0].upper() + text[1:] + "."
+def beyond_offer(solved: dict[str, Solved]) -> dict[str, int]:
+    """Per method that failed in the paper's method where Beyond the paper converges from the
+    same start: the iterations that takes (the panel offers the switch)."""
+    return {
+        m: s.diagnosis.beyond_iterations
+        for m, s in solved.items()
+        if s.diagnosis.beyond_iterations is not None
+    }

@@ -259,6 +259,7 @@ class Session:
         st.count.on_update(lambda _e: self._redraw())
         self.ui_setup.robot.on_update(self._on_robot)
         self.ui_lesson.projector.on_update(lambda _e: self._on_projector())
+        self.ui_lesson.beyond.on_click(lambda _e: self._change("beyond", True))
         self.ui_circle.run.on_click(self._on_circle)
         self.ui_circle.clear.on_click(self._on_clear_trails)
         lessons = self.ui_lessons
@@ -729,6 +730,9 @@ class Session:
                 lesson.solved, lesson.chain, lesson.settings.orientation
             )
             self.ui_lesson.status.content = _status(d)
+            self.ui_lesson.beyond.visible = bool(d.offer)
+            if d.offer:
+                self.ui_lesson.beyond.label = panel.beyond_label(d.offer)
             self._draw_plot(d)
 
     def _draw_plot(self, d: Display) -> None:

@@ -236,7 +236,7 @@ def test_reasons_for_targets_not_met(puma):
 
 def test_orientation_reason_and_planar_arms():
     """A SCARA holds positions only (orientation off, refused on); a position it cannot reach
-    is named; an unattainable orientation is named on a spatial arm."""
+    is named; an orientation is called unattainable on a spatial arm only when it was shown."""
     scara = dqfabrik.robots.load("scara")
     lesson = _ready(scara)
     assert lesson.planar is not None and lesson.settings.orientation is False
@@ -251,8 +251,9 @@ def test_orientation_reason_and_planar_arms():
     _run(lesson, lesson.set_target(pose))
     res = lesson.solved["fabrik"].result
     reason = lesson.display().reasons["fabrik"]
-    if not res.converged and res.position_error <= lesson.settings.tol:
-        assert "orientation is not attainable" in reason
+    why = lesson.solved["fabrik"].diagnosis
+    if "unattainable" in reason:  # only once the refine stage failed from every start
+        assert why.starts_tried == 5 and res.position_error <= lesson.settings.tol
     assert res.converged or reason
 
 
