@@ -39,7 +39,7 @@ from dqfabrik.options import DEFAULT, FIELDS, PAPER, CcdOrder, Options, Stage
 from .diagnosis import Diagnosis, diagnose
 from .plot import PlotData, build_plot
 from .poses import checked_pose
-from .targets import plane_normal, presets
+from .targets import circle_targets, plane_normal, presets
 from .traceview import METHOD_LABELS, METHODS, TraceView
 
 __all__ = ["Change", "Display", "Job", "Lesson", "Settings", "Solved", "run_job"]
@@ -634,3 +634,42 @@ def beyond_offer(solved: dict[str, Solved]) -> dict[str, int]:
         for m, s in solved.items()
         if s.diagnosis.beyond_iterations is not None
     }
+
+
+# ------------------------------------------------------------------------ circle demo
+
+
+def circle_path(
+    chain: dqfabrik.Chain, rotation: np.ndarray, step_deg: float, q: np.ndarray
+) -> np.ndarray:
+    """The circle demo's targets (:func:`app.targets.circle_targets`), starting at the point
+    nearest the tip of the arm at ``q`` (so the first leg is short) and back to it."""
+    targets = circle_targets(chain, rotation, step_deg)
+    tip = chain.fk(q)[:3, 3]
+    first = int(np.argmin(np.linalg.norm(targets[:-1, :3, 3] - tip, axis=1)))
+    return np.concatenate([np.roll(targets[:-1], -first, axis=0), targets[[first]]])
+
+
+def circle_solve(
+    chain: dqfabrik.Chain,
+    position: np.ndarray,
+    method: str,
+    q0: np.ndarray,
+    settings: Settings,
+    compiled: bool | None = None,
+) -> dqfabrik.IKResult:
+    """One circle point: a traced position solve from the method's previous answer ``q0``."""
+    options = settings.options().replace(method=method, orientation=False)
+    return dqfabrik.solve(chain, position, options, q0=q0, trace=True, compiled=compiled)
+
+
+def circle_verdict(totals: dict[str, int], points: int) -> str:
+    """Which method needed fewer iterations per point over the whole circle (as computed)."""
+    means = {m: totals[m] / max(points, 1) for m in totals}
+    (a, ma), (b, mb) = sorted(means.items(), key=lambda kv: kv[1])
+    if ma == mb:
+        return f"Both needed {ma:.2f} iterations per point on average"
+    return (
+        f"{METHOD_LABELS[a]} needed fewer iterations per point on this circle: {ma:.2f} "
+        f"against {METHOD_LABELS[b]}'s {mb:.2f}"
+    )

@@ -254,27 +254,28 @@ def builtin_lessons() -> dict[str, dict]:
         "scara",
         _pose((-0.25, 0.25 * math.sqrt(3.0), z)),
         {**paper, "compare": True},
-        "The paper's Figures 4 and 5: the error against iteration and the poses of each "
-        "iteration, both methods from zeros, tolerance 0.01 m. Step through: CCD's first sweep "
-        "swings the arm round; FABRIK's stages stay close to the line.",
+        "The paper's Figures 4 and 5: the error against iteration (the plot) and the pose of "
+        "each iteration (the ghosts), both methods from zeros, tolerance 10 mm. FABRIK meets "
+        "this target in fewer iterations than CCD: step through both side by side.",
     )
     add(
         "Fig. 5: a far SCARA target, where CCD is slow",
         "scara",
         _pose((0.68 * math.cos(math.radians(60)), 0.68 * math.sin(math.radians(60)), z)),
         {**paper, "compare": True},
-        "Near full stretch (0.68 of 0.70 m) from the stretched start: CCD's sweeps each gain "
-        "a little on an almost straight arm, FABRIK's forward and backward stages bend it "
-        "in a few iterations.",
+        "Near full stretch (0.68 of the arm's 0.70 m) from the stretched start: CCD needs more "
+        "than twice as many iterations as FABRIK here; in the plot, each of CCD's last sweeps "
+        "gains less than 2 mm.",
     )
     add(
         "Near the base, where FABRIK is slow (Table 1)",
         "scara",
         _pose((0.09, 0.09, z)),
         {**paper, "compare": True, "tol": 0.001},
-        "The paper saw FABRIK need more iterations near the base. The forward stage pulls the "
-        "folded chain out of shape: watch how far the base is carried off in each forward "
-        "stage, and how little each backward stage gains.",
+        "The paper saw FABRIK need more iterations near the base, and so does this target: "
+        "FABRIK needs several times CCD's iterations. Watch how far each forward stage carries "
+        "the base off its place (the thin orange line) before the backward stage brings it "
+        "back.",
     )
     add(
         "SCARA target behind the base: limits pin both joints",
@@ -282,37 +283,53 @@ def builtin_lessons() -> dict[str, dict]:
         _pose((0.25 * math.cos(math.radians(165)), 0.25 * math.sin(math.radians(165)), z)),
         {**paper, "tol": 0.001},
         "Behind the base the short way round is past the joint limits (+-170 deg): in the "
-        "first attempt both joints end pinned at a limit, the attempt stalls and the solver "
-        "restarts from a random pose. Step to the restart and look at the joint bars.",
+        "first attempt both joints end pinned at a limit and the error stops changing, so the "
+        "solver restarts from a random pose and meets the target. Step to the restart and look "
+        "at the joint bars.",
     )
+    circle = {**paper, "compare": True}
     add(
         "Fig. 6: circle, points 10 deg apart",
         "scara",
         _pose((0.45, 0.2, z)),
-        {**paper, "compare": True, "start": "arm"},
-        "The paper's Figure 6: the target follows a circle; each method starts from its "
-        "previous answer. Both follow well when the points are close.",
+        circle,
+        "The paper's Figure 6: the target follows a circle; at each point each method starts "
+        "from its previous answer. With points this close both methods meet every point; the "
+        "line under Run circle counts each method's iterations per point, and at the end says "
+        "which needed fewer.",
         demo="circle-10",
     )
     add(
         "Fig. 6: circle, points 30 deg apart",
         "scara",
         _pose((0.45, 0.2, z)),
-        {**paper, "compare": True, "start": "arm"},
-        "Points 30 degrees apart: the paper found FABRIK better than CCD here.",
+        circle,
+        "Points 30 degrees apart. The paper found FABRIK better than CCD here; the line under "
+        "Run circle says what this app computes, point by point, and at the end which method "
+        "needed fewer iterations per point. The steps show the first leg, from zeros to the "
+        "circle.",
         demo="circle-30",
     )
     figure7 = {"beyond": False, "start": "initial", "orientation": True}
+    intro = "The paper's Figure 7: the start tip frame turned 90 degrees about z, moved aside "
+    notes = {
+        "kuka_kr_z5": intro + "and down, on the KUKA whose joint 5 turns about z. The paper's "
+        "method meets it in fewer iterations than on the KUKA whose joint 5 turns about y (the "
+        "next lesson). In every iteration Algorithm 2 turns the wrist after the position "
+        "passes: step through and watch the orientation rows.",
+        "kuka_kr_y5": intro + "and down, on the KUKA whose joint 5 turns about y. The same "
+        "target takes more iterations here than with joint 5 about z (the previous lesson).",
+        "puma560": intro + "and down, on the PUMA. In the paper's method the first attempt "
+        "puts the tip on the target, but the orientation error stops short of the 0.1 degree "
+        "tolerance and stops changing (a stall), so the solver restarts from a random pose and "
+        "converges; in the answer the wrist is almost straight (joint 5 within 1 degree of 0, "
+        "a wrist singularity). Tick 'Beyond the paper': refine meets it without a restart.",
+    }
     for robot, what in (
         ("kuka_kr_z5", "KUKA with joint 5 about z"),
-        ("kuka_kr_y5", "KUKA with joint 5 about y (the most iterations)"),
+        ("kuka_kr_y5", "KUKA with joint 5 about y"),
         ("puma560", "PUMA: the wrist singularity"),
     ):
-        note = "The paper's Figure 7: the start tip frame turned 90 degrees about z. " + (
-            "The answer has the wrist straight (joint 5 at 0): Algorithm 2 and the position "
-            "passes oscillate there; tick 'Beyond the paper' to see refine settle it."
-            if robot == "puma560"
-            else "Algorithm 2 turns the wrist after each position pass."
-        )
-        add(f"Fig. 7: {what}", robot, _turned_tip(dqfabrik.robots.load(robot)), figure7, note)
+        chain = dqfabrik.robots.load(robot)
+        add(f"Fig. 7: {what}", robot, _turned_tip(chain), figure7, notes[robot])
     return out

@@ -8,6 +8,8 @@ latency script).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import viser
 from viser.extras import ViserUrdf
@@ -26,7 +28,11 @@ __all__ = [
     "StepLayer",
     "TrailLayer",
     "add_environment",
+    "CameraView",
+    "arm_points",
     "camera_pose",
+    "frame_points",
+    "project",
 ]
 
 Target = viser.ViserServer | viser.ClientHandle
@@ -50,29 +56,126 @@ OVERLAY_SCALE = 1.002
 """The compare overlay robot is drawn this much larger, for the same reason (2 mm at 1 m)."""
 
 
+CAMERA_FOV = 75.0
+"""viser's vertical field of view (degrees)."""
+PANEL_SHARE = 0.33
+"""The share of the canvas's width the control panel covers, at its right (24 em of a 1280 px
+window, with its margin): the framed points must lie left of it."""
+FRAME_MARGIN = 0.08
+"""Framed points keep this share of the visible half-width and half-height from its edges."""
+
+
+@dataclass(frozen=True)
+class CameraView:
+    """A camera pose: where it is, what it looks at, and its up direction."""
+
+    position: np.ndarray
+    look_at: np.ndarray
+    up: np.ndarray
+
+
+def view_direction(top: bool) -> tuple[np.ndarray, np.ndarray]:
+    """``(from look-at to camera, up)`` unit vectors: front-right and above, or straight down
+    with +y up on screen (a planar arm)."""
+    if top:
+        return np.array([0.0, 0.0, 1.0]), np.array([0.0, 1.0, 0.0])
+    view = np.array([0.56, -0.66, 0.38])
+    return view / np.linalg.norm(view), np.array([0.0, 0.0, 1.0])
+
+
+def project(points: np.ndarray, cam: CameraView, aspect: float, fov: float = CAMERA_FOV):
+    """``(N, 2)`` normalised screen coordinates (-1..1 across the canvas, y up) of ``points``
+    seen by ``cam`` (perspective, vertical field of view ``fov`` degrees), and ``(N,)``
+    depths."""
+    back = cam.position - cam.look_at
+    back = back / np.linalg.norm(back)
+    right = np.cross(cam.up, back)
+    right /= np.linalg.norm(right)
+    up = np.cross(back, right)
+    rel = np.asarray(points, dtype=float) - cam.position
+    depth = -(rel @ back)
+    t = np.tan(np.radians(fov) / 2)
+    x = (rel @ right) / (depth * t * aspect)
+    y = (rel @ up) / (depth * t)
+    return np.stack([x, y], axis=1), depth
+
+
+def frame_points(
+    points: np.ndarray, top: bool = False, aspect: float = 16 / 9, fov: float = CAMERA_FOV
+) -> CameraView:
+    """The camera that shows every point of ``points (N, 3)`` in the part of the canvas the
+    panel leaves free (left of :data:`PANEL_SHARE`), within :data:`FRAME_MARGIN` of its edges,
+    from :func:`view_direction`'s side, as close as it can."""
+    pts = np.asarray(points, dtype=float)
+    back, up = view_direction(top)
+    right = np.cross(up, back)
+    right /= np.linalg.norm(right)
+    up = np.cross(back, right)
+    centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    # The free part of the canvas, in normalised x: from -1 to 1 - 2 * PANEL_SHARE.
+    x_lo, x_hi = -1.0, 1.0 - 2.0 * PANEL_SHARE
+    half_w = 0.5 * (x_hi - x_lo) * (1 - FRAME_MARGIN)
+    half_h = 1.0 - FRAME_MARGIN
+    x_mid = 0.5 * (x_lo + x_hi)
+    t = np.tan(np.radians(fov) / 2)
+    size = max(float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))), 0.2)
+
+    def fits(d: float) -> CameraView | None:
+        look = centre.copy()
+        for _ in range(8):  # centre the points' screen box in the free part
+            cam = CameraView(look + d * back, look, up)
+            xy, depth = project(pts, cam, aspect, fov)
+            if np.any(depth <= 1e-6):
+                return None
+            dx = x_mid - 0.5 * (xy[:, 0].min() + xy[:, 0].max())
+            dy = -0.5 * (xy[:, 1].min() + xy[:, 1].max())
+            look = look - right * dx * d * t * aspect - up * dy * d * t
+        cam = CameraView(look + d * back, look, up)
+        xy, depth = project(pts, cam, aspect, fov)
+        ok = np.all(depth > 0) and np.all(np.abs(xy[:, 0] - x_mid) <= half_w)
+        return cam if ok and np.all(np.abs(xy[:, 1]) <= half_h) else None
+
+    lo, hi = 0.05 * size, 50.0 * size
+    best = fits(hi)
+    for _ in range(40):  # the nearest distance that fits
+        mid = 0.5 * (lo + hi)
+        cam = fits(mid)
+        if cam is None:
+            lo = mid
+        else:
+            hi, best = mid, cam
+    return best if best is not None else CameraView(centre + 3 * size * back, centre, up)
+
+
+def arm_points(
+    robot: Robot, targets: list[np.ndarray] | None = None, plane: np.ndarray | None = None
+) -> np.ndarray:
+    """What a view of ``robot`` must show: its base, its joints at the initial pose and the
+    ``targets`` (4, 4); for a planar arm (``plane``: its joints' common axis) the whole circle
+    it can reach, since any configuration it passes through lies inside it."""
+    chain = robot.chain
+    joints = dqfabrik_translation(chain.frames(chain.default_q()))
+    points = [np.zeros((1, 3)), joints]
+    points += [np.asarray(t)[:3, 3][None] for t in targets or []]
+    if plane is not None:
+        n = np.asarray(plane, dtype=float) / np.linalg.norm(plane)
+        a = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+        a /= np.linalg.norm(a)
+        b = np.cross(n, a)
+        ang = np.linspace(0.0, 2 * np.pi, 24, endpoint=False)
+        centre = joints[0]
+        ring = centre + chain.reach * (np.cos(ang)[:, None] * a + np.sin(ang)[:, None] * b)
+        points.append(ring)
+    return np.concatenate(points)
+
+
 def camera_pose(
     robot: Robot, targets: list[np.ndarray] | None = None, top: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``(position, look_at)`` of a camera that frames ``robot`` from the front-right, above.
-
-    What must be seen: the base, the joints at the initial pose and the ``targets`` (4, 4)
-    (the presets). The camera looks at the middle of their bounding box from 2.1 times its
-    half-diagonal away, shifted so that the robot sits left of the control panel. ``top``:
-    look down from above (a planar arm).
-    """
-    chain = robot.chain
-    points = [np.zeros((1, 3)), dqfabrik_translation(chain.frames(chain.default_q()))]
-    points += [np.asarray(t)[:3, 3][None] for t in targets or []]
-    pts = np.concatenate(points)
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    lo[2] = min(lo[2], 0.0)
-    radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.2)
-    view = np.array([0.12, -0.14, 0.98]) if top else np.array([0.56, -0.66, 0.38])
-    view /= np.linalg.norm(view)
-    right = np.cross(-view, [0.0, 0.0, 1.0])
-    right /= np.linalg.norm(right)
-    look_at = 0.5 * (lo + hi) + 0.3 * radius * right  # the panel covers the canvas's right
-    return look_at + 2.1 * radius * view, look_at
+    """``(position, look_at)`` of a camera that frames ``robot`` and ``targets`` (see
+    :func:`frame_points`), left of the control panel. ``top``: look down from above."""
+    cam = frame_points(arm_points(robot, targets), top)
+    return cam.position, cam.look_at
 
 
 def add_environment(target: Target, robot: Robot) -> list[viser.SceneNodeHandle]:

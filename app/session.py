@@ -20,18 +20,34 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
-import dqfabrik
 from dqfabrik.options import Stage
 
 from . import gui as panel
 from .experiment_panel import ExperimentPanel
-from .lesson import Display, Job, Lesson, Settings, display_value, run_job
+from .lesson import (
+    Display,
+    Job,
+    Lesson,
+    Settings,
+    circle_path,
+    circle_solve,
+    circle_verdict,
+    display_value,
+    run_job,
+)
 from .lessons import builtin_lessons, dumps, loads, snapshot
 from .poses import BadPose, pose_parts, rpy_to_wxyz, wxyz_to_rpy
 from .readout import joint_bars_html, readout_html
 from .robot import Robot, RobotSpec, load_robot
-from .scene import ArmLayers, ReachLayer, TrailLayer, add_environment, camera_pose
-from .targets import circle_targets
+from .scene import (
+    ArmLayers,
+    CameraView,
+    ReachLayer,
+    TrailLayer,
+    add_environment,
+    arm_points,
+    frame_points,
+)
 from .traceview import METHOD_LABELS, METHODS
 from .worker import LatestWorker
 
@@ -612,11 +628,8 @@ class Session:
                 return
             chain = lesson.chain
             step = panel.SPACINGS[self.ui_circle.spacing.value]
-            targets = circle_targets(chain, lesson.target[:3, :3], step)
+            targets = circle_path(chain, lesson.target[:3, :3], step, lesson.arm_q)
             tip = chain.fk(lesson.arm_q)[:3, 3]
-            # Start at the circle's point nearest the tip, so the first leg is short.
-            first = int(np.argmin(np.linalg.norm(targets[:-1, :3, 3] - tip, axis=1)))
-            targets = np.concatenate([np.roll(targets[:-1], -first, axis=0), targets[[first]]])
             scene.trails.clear()
             scene.trails.set_targets(targets[:, :3, 3])
             q = {m: lesson.arm_q.copy() for m in METHODS}
@@ -629,7 +642,7 @@ class Session:
                 break
             answers = {}
             for m in METHODS:
-                res = _circle_solve(chain, pose[:3, 3], m, q[m], settings)
+                res = circle_solve(chain, pose[:3, 3], m, q[m], settings)
                 q[m] = res.q
                 totals[m] += res.iterations
                 answers[m] = res
@@ -654,6 +667,7 @@ class Session:
                     )
                     + " — mean so far: "
                     + ", ".join(f"{METHOD_LABELS[m]} {totals[m] / (i + 1):.2f}" for m in METHODS)
+                    + (". " + circle_verdict(totals, len(targets)) if i + 1 == len(targets) else "")
                 )
             time.sleep(CIRCLE_PAUSE)
         with self.lock:
@@ -842,24 +856,35 @@ class Session:
         scene, lesson = self._scene, self.lesson
         if scene is None or lesson is None:
             return
-        targets = [lesson.presets[k] for k in ("near", "mid", "far")]
-        if lesson.settings.compare:
-            shifted = [t.copy() for t in targets]
-            for t in shifted:
-                t[:3, 3] += scene.offset
-            targets += shifted
-        position, look_at = camera_pose(scene.robot, targets, top=lesson.planar is not None)
+        cam = lesson_camera(scene.robot, lesson, scene.offset, self._aspect())
         if isinstance(self.target, viser.ViserServer):
-            self.target.initial_camera.position = tuple(position)
-            self.target.initial_camera.look_at = tuple(look_at)
+            self.target.initial_camera.position = tuple(cam.position)
+            self.target.initial_camera.look_at = tuple(cam.look_at)
             return
         camera = self.target.camera
+        camera.up_direction = tuple(cam.up)
+        camera.position = tuple(cam.position)
+        camera.look_at = tuple(cam.look_at)
+
+    def _aspect(self) -> float:
+        """The tab's canvas width over height (16:9 until the tab has reported it)."""
+        camera = getattr(self.target, "camera", None)
         deadline = time.monotonic() + 5.0  # the client reports its camera soon after connecting
-        while camera._state.update_timestamp == 0.0 and time.monotonic() < deadline:
+        while camera is not None and camera._state.update_timestamp == 0.0:
+            if time.monotonic() > deadline:
+                return 16 / 9
             time.sleep(0.05)
-        camera.up_direction = (0.0, 0.0, 1.0)
-        camera.position = tuple(position)
-        camera.look_at = tuple(look_at)
+        return camera.aspect if camera is not None and camera.aspect > 0 else 16 / 9
+
+
+def lesson_camera(robot: Robot, lesson: Lesson, offset: np.ndarray, aspect: float) -> CameraView:
+    """The camera for ``lesson``: the arm, its presets and the lesson's target; in compare
+    mode CCD's arm and target copy too (``offset`` to the side); top-down for a planar arm."""
+    targets = [lesson.presets[k] for k in ("near", "mid", "far")] + [lesson.target]
+    points = arm_points(robot, targets, lesson.planar)
+    if lesson.settings.compare:
+        points = np.concatenate([points, points + offset])
+    return frame_points(points, top=lesson.planar is not None, aspect=aspect)
 
 
 def _worker(session: Session) -> LatestWorker:
@@ -903,9 +928,3 @@ def _status(d: Display) -> str:
     """Why a target was not met, per method (empty when every method met it)."""
     lines = [f"**{METHOD_LABELS[m]}:** {r}" for m, r in d.reasons.items() if r]
     return "\n\n".join(lines)
-
-
-def _circle_solve(chain, position: np.ndarray, method: str, q0: np.ndarray, settings: Settings):
-    kw = settings.solve_kwargs()
-    kw["orientation"] = False
-    return dqfabrik.solve(chain, position, method=method, q0=q0, trace=True, **kw)
