@@ -170,6 +170,7 @@ class ResultControls:
     readout: viser.GuiHtmlHandle
     plot: viser.GuiUplotHandle
     plot_key: viser.GuiMarkdownHandle
+    compiling: viser.GuiMarkdownHandle
 
 
 def plot_axes() -> tuple[dict, dict]:
@@ -197,6 +198,7 @@ def plot_scales(x_max: float) -> dict[str, dict]:
 def result_folder(gui: viser.GuiApi) -> ResultControls:
     """The result table (one colour per method) and the error curves."""
     with gui.add_folder("Result"):
+        compiling = gui.add_markdown("", visible=False)
         readout = gui.add_html("")
         plot = gui.add_uplot(
             data=(np.array([0.0, 1.0]), np.full(2, np.nan)),
@@ -213,7 +215,7 @@ def result_folder(gui: viser.GuiApi) -> ResultControls:
             "method's colour: a restart; yellow dot: the step shown. Thin line in the scene: "
             "the tip's path."
         )
-    return ResultControls(readout, plot, plot_key)
+    return ResultControls(readout, plot, plot_key, compiling)
 
 
 @dataclass

@@ -40,7 +40,7 @@ from .diagnosis import Diagnosis, diagnose
 from .plot import PlotData, build_plot
 from .poses import checked_pose
 from .targets import circle_targets, plane_normal, presets
-from .traceview import METHOD_LABELS, METHODS, TraceView
+from .traceview import METHOD_LABELS, METHODS, TraceView, pass_groups
 
 __all__ = ["Change", "Display", "Job", "Lesson", "Settings", "Solved", "run_job"]
 
@@ -489,10 +489,11 @@ class Lesson:
             return False
         self.solved = solved
         label = self.start_label()
+        options = job.settings.options()
         self.views = {
             m: TraceView.build(
                 self.chain, s.result.trace, m, orientation=job.settings.orientation,
-                start_label=label,
+                start_label=label, groups=pass_groups(self.chain, options.replace(method=m)),
             )
             for m, s in solved.items()
         }  # fmt: skip
@@ -615,7 +616,14 @@ class Lesson:
                 state = v.stage_title(k)
             parts.append(f"**{METHOD_LABELS[m]}**: {state}, {v.error_text(k)}")
         head = f"**Iteration {self.step}/{self.last_step()}** (both from the same start pose). "
-        return head + " | ".join(parts) + "."
+        tail = ""
+        if self.settings.granularity != "iteration":
+            unit = "stage" if self.settings.granularity == "stage" else "joint turn"
+            tail = (
+                f" (Compare steps both methods by whole iterations: stepping by {unit} "
+                "applies when one method is shown.)"
+            )
+        return head + " | ".join(parts) + "." + tail
 
     def target_distance(self) -> float:
         """The target's distance from the first joint (m)."""

@@ -17,7 +17,7 @@ import dqfabrik
 from .lesson import Solved
 from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS, css
 
-__all__ = ["joint_bars_html", "readout_html"]
+__all__ = ["compile_line", "joint_bars_html", "readout_html"]
 
 
 def readout_html(solved: dict[str, Solved], chain: dqfabrik.Chain, orientation: bool) -> str:
@@ -90,3 +90,26 @@ def joint_bars_html(chain: dqfabrik.Chain, q: np.ndarray) -> str:
         + "".join(rows)
         + "</table>"
     )
+
+
+def compile_line(status: dict, solved: dict[str, Solved]) -> str:
+    """While the fast (compiled) solver is not ready, what the last lesson solve cost and on
+    which path it ran: markdown, "" once the solves run compiled. ``status`` is
+    :func:`dqfabrik.compile_status`'s answer when the solve was drawn."""
+    state = status.get("state")
+    if not solved or all(s.result.compiled for s in solved.values()):
+        return ""
+    ms = sum(s.ms for s in solved.values())
+    cost = f"{ms:.0f} ms" if ms >= 10 else f"{ms:.2g} ms"
+    plain = f"the last solve ran as plain Python and took {cost} (same answers, slower)"
+    if state == "compiling":
+        return (
+            f"*The fast solver was compiling when this solve was drawn "
+            f"({float(status.get('elapsed', 0.0)):.0f} s in); {plain}.*"
+        )
+    if state == "ready":
+        return f"*The fast solver is ready now; {plain}.*"
+    if state == "disabled":
+        return f"*The fast solver is switched off (DQFABRIK_JIT=0); {plain}.*"
+    why = f" ({status['error']})" if status.get("error") else ""
+    return f"*The fast solver is not available{why}; {plain}.*"

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
+import dqfabrik
 from dqfabrik.options import Stage
 
 from . import gui as panel
@@ -37,7 +38,7 @@ from .lesson import (
 )
 from .lessons import builtin_lessons, dumps, loads, snapshot
 from .poses import BadPose, pose_parts, rpy_to_wxyz, wxyz_to_rpy
-from .readout import joint_bars_html, readout_html
+from .readout import compile_line, joint_bars_html, readout_html
 from .robot import Robot, RobotSpec, load_robot
 from .scene import (
     ArmLayers,
@@ -743,6 +744,9 @@ class Session:
             self.ui_result.readout.content = readout_html(
                 lesson.solved, lesson.chain, lesson.settings.orientation
             )
+            line = compile_line(dqfabrik.compile_status(), lesson.solved)
+            self.ui_result.compiling.content = line
+            self.ui_result.compiling.visible = bool(line)
             self.ui_lesson.status.content = _status(d)
             self.ui_lesson.beyond.visible = bool(d.offer)
             if d.offer:

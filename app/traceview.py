@@ -93,6 +93,35 @@ def _wrap(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
+def pass_groups(chain: dqfabrik.Chain, options: dqfabrik.Options) -> tuple[tuple[int, ...], ...]:
+    """The joints of each FABRIK forward/backward pass of one iteration, as the solver runs
+    them (its tables): in the paper's method with orientation, one pass per group of position
+    joints whose axes stay parallel (the paper's grouping by direction of rotation)."""
+    from dqfabrik.kernel.tables import tables_for
+
+    paper_passes = options.orientation and not options.fold_orientation
+    passes = tables_for(chain, options.limits, paper_passes).passes
+    return tuple(tuple(int(j) for j in row[1 : 1 + row[0]]) for row in passes)
+
+
+def _pass_index(stage: np.ndarray, iteration: np.ndarray, attempt: np.ndarray) -> np.ndarray:
+    """Per row, the FABRIK pass its forward or backward stage belongs to (-1 otherwise): a new
+    pass begins where a forward stage follows a row of another stage, within an iteration."""
+    out = np.full(len(stage), -1, dtype=np.int64)
+    current, key, prev = -1, None, ""
+    for k in range(len(stage)):
+        kind = stage_kind(stage[k])
+        here = (int(attempt[k]), int(iteration[k]))
+        if here != key:
+            current, key = -1, here
+        if kind == "forward" and prev != "forward":
+            current += 1
+        if kind in ("forward", "backward"):
+            out[k] = max(current, 0)
+        prev = kind
+    return out
+
+
 def joint_angles(
     chain: dqfabrik.Chain, frames: np.ndarray, q: np.ndarray, base: np.ndarray
 ) -> np.ndarray:
@@ -135,6 +164,10 @@ class TraceView:
         joint, turn, aim: a joint-level trace's ``(S,)`` joint per row (-1: none), its turn
             (rad) and ``(S, 2, 3)`` the point it turned and where it aimed it (base frame);
             ``None`` for a stage trace.
+        groups: the joints of each FABRIK forward/backward pass of an iteration, in order (the
+            paper's method: one pass per group of position joints with parallel axes; one pass
+            of every joint otherwise). pass_index: ``(S,)`` which pass a forward or backward
+            row belongs to (-1 for other rows).
     """
 
     method: str
@@ -157,6 +190,8 @@ class TraceView:
     joint: np.ndarray | None = None
     turn: np.ndarray | None = None
     aim: np.ndarray | None = None
+    groups: tuple[tuple[int, ...], ...] = ()
+    pass_index: np.ndarray | None = None
 
     @classmethod
     def build(
@@ -166,8 +201,10 @@ class TraceView:
         method: str,
         orientation: bool = True,
         start_label: str = "the start pose",
+        groups: tuple[tuple[int, ...], ...] = (),
     ) -> TraceView:
-        """Turn ``trace`` into arrays (one vectorised pass over all rows)."""
+        """Turn ``trace`` into arrays (one vectorised pass over all rows). ``groups``: the
+        joints of each FABRIK pass (:func:`pass_groups`)."""
         frames = np.asarray(trace.frames)
         attached = ~np.isnan(trace.q).any(axis=1)
         base_pose = np.asarray(trace.base)
@@ -191,7 +228,10 @@ class TraceView:
         by_joint = joint is not None and np.any(np.asarray(joint) >= 0)
         if by_joint:  # a joint-level trace names the joint of each row itself
             moved = np.where(np.asarray(joint) >= 0, np.asarray(joint), -1).astype(np.intp)
+        stages = np.asarray(trace.stage).astype(str)
         return cls(
+            groups=tuple(tuple(int(j) for j in g) for g in groups),
+            pass_index=_pass_index(stages, np.asarray(trace.iteration), np.asarray(trace.attempt)),
             method=method,
             joint_names=chain.joint_names,
             stage=np.asarray(trace.stage).astype(str),
@@ -329,6 +369,19 @@ class TraceView:
         }.get(stage, "")
         return f"{name} turned {turn} about its own axis {what}."
 
+    def pass_text(self, k: int) -> str:
+        """For a forward or backward row when an iteration has several passes: which pass, and
+        its joints (the paper's grouping by direction of rotation)."""
+        p = -1 if self.pass_index is None else int(self.pass_index[self.clamp(k)])
+        if p < 0 or len(self.groups) < 2 or p >= len(self.groups):
+            return ""
+        names = ", ".join(self.joint_names[j] for j in self.groups[p])
+        return (
+            f" Pass {p + 1} of {len(self.groups)} in this iteration: the paper groups the position "
+            f"joints by direction of rotation, one forward and backward pass per group of "
+            f"parallel axes; this pass turns {names}."
+        )
+
     def describe(self, k: int, head: str | None = None) -> str:
         """What row ``k`` does (markdown), citing the paper's equations; ``head`` replaces the
         bold step header."""
@@ -342,7 +395,7 @@ class TraceView:
         if head is None:
             head = f"**Step {k}/{len(self) - 1}, iteration {it}: {self.stage_title(k)}.** "
         if self.joint is not None and self.joint[k] >= 0 and stage != "refine":
-            return head + self.joint_text(k) + f" {err[0].upper() + err[1:]}."
+            return head + self.joint_text(k) + f" {err[0].upper() + err[1:]}." + self.pass_text(k)
         if stage == "start":
             return (
                 f"**Step 0, start.** The arm at {self.start_label}; {err}. "
@@ -355,14 +408,14 @@ class TraceView:
                 "axis so that the link below it points at where the joint below used to be "
                 f"(orange skeleton).{carried} The base has left its place by "
                 f"{self.base_gap[k] * 1e3:.0f} mm (thin orange line): the backward stage brings "
-                f"it back.{turn}"
+                f"it back.{turn}{self.pass_text(k)}"
             )
         elif stage == "backward":
             body = (
                 "Backward reaching (eq. 28-31): the base goes back to its place (eq. 28); from "
                 "the base up, each joint turns about its axis so that the link above it points "
                 "at where the forward stage put the next joint (eq. 29-31), within its limits "
-                f"(eq. 32-33).{carried} {err[0].upper() + err[1:]}.{turn}"
+                f"(eq. 32-33).{carried} {err[0].upper() + err[1:]}.{turn}{self.pass_text(k)}"
             )
         elif stage == "orientation":
             body = (
