@@ -21,6 +21,7 @@ import numpy as np
 import viser
 
 import dqfabrik
+from dqfabrik import dq
 from dqfabrik.options import Stage
 
 from . import gui as panel
@@ -468,7 +469,7 @@ class Session:
                 return
             data = snapshot(self.lesson, self.robot.spec.label, title="saved lesson")
         name = f"dqfabrik-lesson-{self.robot.spec.label}.json"
-        event.client.send_file_download(name, dumps(data).encode())
+        event.client.send_file_download(name, dumps(data).encode(), save_immediately=True)
 
     def _on_upload_lesson(self, event: viser.GuiEvent) -> None:
         file = event.target.value
@@ -882,10 +883,12 @@ class Session:
 
 
 def lesson_camera(robot: Robot, lesson: Lesson, offset: np.ndarray, aspect: float) -> CameraView:
-    """The camera for ``lesson``: the arm, its presets and the lesson's target; in compare
-    mode CCD's arm and target copy too (``offset`` to the side); top-down for a planar arm."""
+    """The camera for ``lesson``: the arm at the initial and the start pose, its presets and
+    the lesson's target; in compare mode CCD's arm and target copy too (``offset`` to the
+    side); top-down for a planar arm."""
     targets = [lesson.presets[k] for k in ("near", "mid", "far")] + [lesson.target]
-    points = arm_points(robot, targets, lesson.planar)
+    start = dq.translation(lesson.chain.frames(lesson.start_q()))  # where the steps begin
+    points = np.concatenate([arm_points(robot, targets, lesson.planar), start])
     if lesson.settings.compare:
         points = np.concatenate([points, points + offset])
     return frame_points(points, top=lesson.planar is not None, aspect=aspect)

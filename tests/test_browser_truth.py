@@ -1,0 +1,139 @@
+"""Issue 15's truths in headless chromium, clicked as a person would: the PUMA far-target
+failure with its explanation and the one-click way out, a saved lesson downloaded and opened
+again through the page's buttons, and the 30-degree circle lesson stepped and run.
+
+Screenshots go to $DQFABRIK_SHOTS when it is set (see tests/test_browser.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tests.test_browser import (  # noqa: F401 - the fixtures are used by name
+    Tab,
+    _click_preset,
+    _open,
+    _until,
+    browser,
+    served,
+)
+
+pytestmark = pytest.mark.browser
+
+
+@pytest.fixture(scope="module")
+def tab(browser, served) -> Tab:  # noqa: F811
+    t = _open(browser, served, size=(1280, 720))
+    yield t
+    t.page.close()
+
+
+def _status(tab: Tab) -> str:
+    """The "why not" line as the page shows it (the paragraph that names the method)."""
+    lines = tab.page.locator("p").filter(has_text="FABRIK:").all_inner_texts()
+    return " ".join(t for t in lines if "ran out" in t or "reach" in t or "gave up" in t)
+
+
+def test_far_target_failure_explains_and_offers_beyond(tab: Tab):
+    """PUMA, the paper's method: Far, Mid, Far. The panel says the budget ran out, how the
+    error behaved, and that Beyond the paper converges from the same start in N iterations
+    (never that the orientation is unattainable); its button switches it on, and the readout
+    then shows N iterations, converged."""
+    page, s = tab.page, tab.session
+    for key, label in (("far", "Far"), ("mid", "Mid"), ("far", "Far")):
+        _click_preset(tab, key, label)
+    assert not s.lesson.solved["fabrik"].result.converged
+    n = s.lesson.display().offer["fabrik"]
+    _until(lambda: f"converges in {n} iterations" in _status(tab), 30, "the reason")
+    text = _status(tab)
+    assert "The budget of 200 iterations ran out" in text and "attainable" not in text
+    button = page.get_by_role("button", name=f"Switch on Beyond the paper (FABRIK {n} it)")
+    button.wait_for(timeout=30000)
+    button.scroll_into_view_if_needed()
+    tab.shot("puma_far_failure_explained")
+    button.click()
+    _until(
+        lambda: (
+            s.lesson.settings.beyond
+            and s.wait_idle(0.05)
+            and tab.readout().get("iterations") == [str(n)]
+            and tab.readout().get("converged") == ["yes"]
+        ),
+        60,
+        "Beyond the paper's solve",
+    )
+    box = page.locator(f"input[id='{s.ui_setup.beyond._impl.uuid}']")
+    _until(lambda: box.is_checked(), 10, "the Beyond the paper box ticked")
+    _until(lambda: _status(tab) == "", 10, "no reason left")
+    assert not button.is_visible()
+    page.locator("table").filter(has_text="converged").scroll_into_view_if_needed()
+    tab.shot("puma_far_beyond_switched_on")
+    box.click()  # back to the paper's method
+    _until(lambda: not s.lesson.settings.beyond and s.wait_idle(0.05), 30, "beyond off")
+
+
+def test_saved_lesson_downloads_and_reopens_at_its_step(tab: Tab, tmp_path):
+    """Save lesson (a download) at step 0 with the budget run out, open the file with the
+    upload button: the same iterations, the same target, step 0."""
+    page, s = tab.page, tab.session
+    _click_preset(tab, "far", "Far")
+    its = s.lesson.iterations("fabrik")
+    thumb = page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]")
+    thumb.press("Home")
+    _until(lambda: s.lesson.step == 0 and "Step 0, start" in tab.step_text(), 10, "step 0")
+    if not page.get_by_role("button", name="Save this lesson").is_visible():
+        page.get_by_text("Lessons (the paper's situations)").click()
+    with page.expect_download(timeout=30000) as info:  # saved at once, no link to click
+        page.get_by_role("button", name="Save this lesson").click()
+    path = tmp_path / "lesson.json"
+    info.value.save_as(path)
+    # Elsewhere, then open the saved file.
+    _click_preset(tab, "mid", "Mid")
+    assert s.lesson.step != 0
+    target = s.lesson.target.copy()
+    with page.expect_file_chooser(timeout=30000) as chooser:
+        page.get_by_role("button", name="Open a lesson file").click()
+    chooser.value.set_files(path)
+    _until(
+        lambda: (
+            not np.allclose(s.lesson.target, target)
+            and s.wait_idle(0.05)
+            and s.lesson.iterations("fabrik") == its
+            and s.lesson.step == 0
+        ),
+        60,
+        "the saved lesson reopened",
+    )
+    _until(lambda: "saved lesson's start pose" in tab.step_text(), 10, "step 0's text")
+    _until(lambda: tab.readout().get("iterations") == [str(its)], 10, "the readout")
+    tab.shot("saved_lesson_reopened")
+
+
+def test_circle_30_lesson_has_steps_and_its_verdict(tab: Tab):
+    """The 30-degree circle lesson opens with steps to step through (the first leg), and the
+    circle demo ends with the computed verdict of which method needed fewer iterations."""
+    page, s = tab.page, tab.session
+    choice = page.locator(f"[id='{s.ui_lessons.choice._impl.uuid}']")
+    if not choice.is_visible():  # the folder opens on a click on its title
+        page.get_by_text("Lessons (the paper's situations)").click()
+    choice.click()
+    page.get_by_role("option", name="Fig. 6: circle, points 30 deg apart").click()
+    page.get_by_role("button", name="Open this situation").click()
+    _until(
+        lambda: s.robot.spec.label == "scara" and s.lesson.settings.compare and s.lesson.views,
+        60,
+        "the lesson",
+    )
+    last = s.lesson.last_step()
+    assert last > 0
+    thumb = page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]")
+    thumb.press("Home")
+    _until(lambda: f"Iteration 0/{last}" in tab.step_text(), 30, "step 0 of the first leg")
+    page.get_by_role("button", name="Next").click()
+    _until(lambda: f"Iteration 1/{last}" in tab.step_text(), 30, "step 1")
+    status = s.ui_circle.status
+    _until(lambda: "iterations per point on this circle" in status.content, 120, "the verdict")
+    tab.shot("circle_30_lesson")
+    page.locator(f"[id='{s.ui_setup.robot._impl.uuid}']").click()
+    page.get_by_role("option", name="puma560").click()
+    _until(lambda: s.robot.spec.label == "puma560" and s.wait_idle(0.1), 60, "back to puma")
