@@ -11,8 +11,10 @@ import pytest
 
 from tests.test_browser import (  # noqa: F401 - the fixtures are used by name
     Tab,
+    _camera_settled,
     _click_preset,
     _open,
+    _project,
     _until,
     browser,
     served,
@@ -137,3 +139,49 @@ def test_circle_30_lesson_has_steps_and_its_verdict(tab: Tab):
     page.locator(f"[id='{s.ui_setup.robot._impl.uuid}']").click()
     page.get_by_role("option", name="puma560").click()
     _until(lambda: s.robot.spec.label == "puma560" and s.wait_idle(0.1), 60, "back to puma")
+
+
+def _open_builtin(tab: Tab, title: str, robot: str) -> None:
+    page, s = tab.page, tab.session
+    choice = page.locator(f"[id='{s.ui_lessons.choice._impl.uuid}']")
+    if not choice.is_visible():
+        page.get_by_text("Lessons (the paper's situations)").click()
+    choice.click()
+    page.get_by_role("option", name=title).click()
+    page.get_by_role("button", name="Open this situation").click()
+    _until(
+        lambda: s.robot.spec.label == robot and s.lesson.views and s.wait_idle(0.05),
+        60,
+        title,
+    )
+
+
+@pytest.mark.parametrize(
+    "title",
+    [
+        "SCARA target behind the base: limits pin both joints",
+        "Fig. 4-5: one SCARA target, FABRIK vs CCD",
+    ],
+)
+def test_scara_lessons_frame_both_arms_and_the_target(served, tab: Tab, title):  # noqa: F811
+    """In the page's own camera (top-down), the target, each arm's base and joints and, in
+    compare mode, CCD's arm and its target copy lie on the canvas left of the panel."""
+    s = tab.session
+    _open_builtin(tab, title, "scara")
+    _camera_settled(served[0], tab)
+    client = served[0].get_clients()[tab.client_id]
+    w, h = tab.page.viewport_size["width"], tab.page.viewport_size["height"]
+    np.testing.assert_allclose(client.camera.up_direction, [0.0, 1.0, 0.0], atol=1e-6)
+    lesson = s.lesson
+    points = [lesson.target[:3, 3]]
+    for i, view in enumerate(lesson.views.values()):
+        shift = s._scene.offset if i else 0.0
+        k = lesson.rows()[view.method]
+        points += list(view.points[k] + shift)
+        if i:
+            points.append(lesson.target[:3, 3] + shift)
+    panel_left = w - 400
+    for p in points:
+        x, y = _project(client.camera, p, w, h)
+        assert 0 <= x <= panel_left and 0 <= y <= h, (p, x, y)
+    tab.shot("scara_" + ("behind_base" if "behind" in title else "fig45_compare"))
