@@ -122,9 +122,12 @@ def _number(key: str, value: object) -> float | int:
         raise ValueError(f"setting {key} must be a number")
     field = FIELDS[key]  # the panel's range, in the panel's units
     try:
-        return field.si(field.shown(value) if not field.integer else value)
+        field.si(field.shown(value) if not field.integer else value)
     except ValueError as exc:
         raise ValueError(f"setting {key} ({field.label.lower()}) {exc}") from None
+    # The value itself, not its round trip through the panel's unit: a reopened lesson solves
+    # with exactly the saved tolerance.
+    return int(value) if field.integer else float(value)
 
 
 def _v2_settings(options: object, app: object) -> dict:

@@ -61,13 +61,17 @@ CAMERA_FOV = 75.0
 PANEL_SHARE = 0.33
 """The share of the canvas's width the control panel covers, at its right (24 em of a 1280 px
 window, with its margin): the framed points must lie left of it."""
-FRAME_MARGIN = 0.08
+FRAME_MARGIN = 0.12
 """Framed points keep this share of the visible half-width and half-height from its edges."""
+GIZMO_ROOM = 0.35
+"""Around each framed target, room for its gizmo and a drag along an arrow (robot sizes; the
+gizmo's arrows are 0.22 of the robot's size)."""
 
 
 @dataclass(frozen=True)
 class CameraView:
-    """A camera pose: where it is, what it looks at, and its up direction."""
+    """A camera pose: where it is, what it looks at, and the world's up direction the camera
+    keeps (the viewer orbits about it)."""
 
     position: np.ndarray
     look_at: np.ndarray
@@ -107,8 +111,8 @@ def frame_points(
     panel leaves free (left of :data:`PANEL_SHARE`), within :data:`FRAME_MARGIN` of its edges,
     from :func:`view_direction`'s side, as close as it can."""
     pts = np.asarray(points, dtype=float)
-    back, up = view_direction(top)
-    right = np.cross(up, back)
+    back, world_up = view_direction(top)
+    right = np.cross(world_up, back)
     right /= np.linalg.norm(right)
     up = np.cross(back, right)
     centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
@@ -123,14 +127,14 @@ def frame_points(
     def fits(d: float) -> CameraView | None:
         look = centre.copy()
         for _ in range(8):  # centre the points' screen box in the free part
-            cam = CameraView(look + d * back, look, up)
+            cam = CameraView(look + d * back, look, world_up)
             xy, depth = project(pts, cam, aspect, fov)
             if np.any(depth <= 1e-6):
                 return None
             dx = x_mid - 0.5 * (xy[:, 0].min() + xy[:, 0].max())
             dy = -0.5 * (xy[:, 1].min() + xy[:, 1].max())
             look = look - right * dx * d * t * aspect - up * dy * d * t
-        cam = CameraView(look + d * back, look, up)
+        cam = CameraView(look + d * back, look, world_up)
         xy, depth = project(pts, cam, aspect, fov)
         ok = np.all(depth > 0) and np.all(np.abs(xy[:, 0] - x_mid) <= half_w)
         return cam if ok and np.all(np.abs(xy[:, 1]) <= half_h) else None
@@ -144,19 +148,21 @@ def frame_points(
             lo = mid
         else:
             hi, best = mid, cam
-    return best if best is not None else CameraView(centre + 3 * size * back, centre, up)
+    return best if best is not None else CameraView(centre + 3 * size * back, centre, world_up)
 
 
 def arm_points(
     robot: Robot, targets: list[np.ndarray] | None = None, plane: np.ndarray | None = None
 ) -> np.ndarray:
     """What a view of ``robot`` must show: its base, its joints at the initial pose and the
-    ``targets`` (4, 4); for a planar arm (``plane``: its joints' common axis) the whole circle
-    it can reach, since any configuration it passes through lies inside it."""
+    ``targets`` (4, 4) with room for their gizmo (:data:`GIZMO_ROOM`); for a planar arm
+    (``plane``: its joints' common axis) the whole circle it can reach, since any
+    configuration it passes through lies inside it."""
     chain = robot.chain
     joints = dqfabrik_translation(chain.frames(chain.default_q()))
     points = [np.zeros((1, 3)), joints]
-    points += [np.asarray(t)[:3, 3][None] for t in targets or []]
+    room = GIZMO_ROOM * robot.size * np.concatenate([np.eye(3), -np.eye(3)])
+    points += [np.asarray(t)[:3, 3] + room for t in targets or []]
     if plane is not None:
         n = np.asarray(plane, dtype=float) / np.linalg.norm(plane)
         a = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])

@@ -865,6 +865,7 @@ class Session:
         if isinstance(self.target, viser.ViserServer):
             self.target.initial_camera.position = tuple(cam.position)
             self.target.initial_camera.look_at = tuple(cam.look_at)
+            self.target.initial_camera.up = tuple(cam.up)
             return
         camera = self.target.camera
         camera.up_direction = tuple(cam.up)

@@ -195,3 +195,14 @@ def test_the_panel_says_what_differs_from_the_run(puma, puma_run):
         assert words in replay_note(puma_run, changed.settings, 0)
         assert "can differ" in replay_note(puma_run, changed.settings, 0)
     assert run_differences(puma_run, lesson.settings) == []
+
+
+def test_tolerances_reopen_bit_for_bit(puma):
+    """Numbers typed in the panel's units (mm, degrees) reopen as exactly the same floats."""
+    lesson = Lesson(puma)
+    for name, value in (("orientation_tol_deg", 0.37), ("tol_mm", 0.3), ("max_iter", 77)):
+        assert lesson.change(name, value).accepted
+    again = loads(dumps(snapshot(lesson, "puma560")))["settings"]
+    for attr in ("tol", "orientation_tol", "max_iter"):
+        assert again[attr] == getattr(lesson.settings, attr)
+        assert type(again[attr]) is type(getattr(lesson.settings, attr))
