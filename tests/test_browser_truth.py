@@ -185,3 +185,49 @@ def test_scara_lessons_frame_both_arms_and_the_target(served, tab: Tab, title): 
         x, y = _project(client.camera, p, w, h)
         assert 0 <= x <= panel_left and 0 <= y <= h, (p, x, y)
     tab.shot("scara_" + ("behind_base" if "behind" in title else "fig45_compare"))
+
+
+def test_a_drag_that_fails_is_explained(browser, served):  # noqa: F811
+    """A fresh tab on PUMA (paper's method), drags of the gizmo from the mid preset as a
+    person tries them: 21 cm (the lesson-level test's case; the restarts depend on the
+    target's last bits, so in the page it may converge), then to the far preset's pose. On the
+    first that fails, the panel explains how the error behaved and offers Beyond the paper,
+    whose iterations the button then gives."""
+    from app.poses import pose_parts
+    from tests.test_app_reasons import DRAG
+
+    fresh = _open(browser, served, size=(1280, 720))
+    try:
+        s = fresh.session
+        mid = np.array(s.gizmo.position)
+        far_wxyz, far_pos = pose_parts(s.lesson.presets["far"])
+        drags = [(np.array(s.gizmo.wxyz), mid + 0.21 * DRAG / np.linalg.norm(DRAG))]
+        drags.append((far_wxyz, far_pos))
+        for wxyz, to in drags:
+            _click_preset(fresh, "mid", "Mid")
+            fresh.drag_and_settle(wxyz, to)
+            res = s.lesson.solved["fabrik"].result
+            if not res.converged and s.lesson.display().offer:
+                break
+        else:
+            pytest.fail("no drag failed in the paper's method")
+        n = s.lesson.display().offer["fabrik"]
+        why = s.lesson.solved["fabrik"].diagnosis
+        _until(lambda: f"converges in {n} iterations" in _status(fresh), 30, "the reason")
+        text = _status(fresh)
+        assert "The budget of 200 iterations ran out" in text
+        assert f"error {why.pattern}" in text
+        button = fresh.page.get_by_role(
+            "button", name=f"Switch on Beyond the paper (FABRIK {n} it)"
+        )
+        button.scroll_into_view_if_needed()
+        fresh.shot("puma_drag_failure_explained")
+        button.click()
+        _until(
+            lambda: s.wait_idle(0.05) and fresh.readout().get("iterations") == [str(n)],
+            60,
+            "Beyond the paper's solve",
+        )
+        assert fresh.readout().get("converged") == ["yes"]
+    finally:
+        fresh.page.close()
