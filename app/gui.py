@@ -84,8 +84,15 @@ class LessonControls:
     instructions: viser.GuiMarkdownHandle
     key: viser.GuiHtmlHandle
     status: viser.GuiMarkdownHandle
+    beyond: viser.GuiButtonHandle
     projector: viser.GuiCheckboxHandle
     style: viser.GuiHtmlHandle
+
+
+def beyond_label(offer: dict[str, int]) -> str:
+    """The one-click button's label: what Beyond the paper would take, per method."""
+    its = ", ".join(f"{METHOD_LABELS[m]} {n} it" for m, n in offer.items())
+    return f"Switch on Beyond the paper ({its})"
 
 
 def lesson_folder(gui: viser.GuiApi) -> LessonControls:
@@ -94,6 +101,13 @@ def lesson_folder(gui: viser.GuiApi) -> LessonControls:
         instructions = gui.add_markdown(INSTRUCTIONS)
         key = gui.add_html(colour_key())
         status = gui.add_markdown("")
+        beyond = gui.add_button(
+            "Switch on Beyond the paper",
+            icon=viser.Icon.BULB,
+            visible=False,
+            hint="Re-run this target from the same start with the refine stage and the folded "
+            "passes (the panel's Beyond the paper)",
+        )
         projector = gui.add_checkbox(
             "Projector",
             False,
@@ -101,7 +115,7 @@ def lesson_folder(gui: viser.GuiApi) -> LessonControls:
             "with the button at its top right)",
         )
         style = gui.add_html("")
-    return LessonControls(instructions, key, status, projector, style)
+    return LessonControls(instructions, key, status, beyond, projector, style)
 
 
 STEP_ID = "dqf-step"
@@ -156,6 +170,7 @@ class ResultControls:
     readout: viser.GuiHtmlHandle
     plot: viser.GuiUplotHandle
     plot_key: viser.GuiMarkdownHandle
+    compiling: viser.GuiMarkdownHandle
 
 
 def plot_axes() -> tuple[dict, dict]:
@@ -184,6 +199,7 @@ def plot_scales(x_max: float) -> dict[str, dict]:
 def result_folder(gui: viser.GuiApi) -> ResultControls:
     """The result table (one colour per method) and the error curves."""
     with gui.add_folder("Result"):
+        compiling = gui.add_markdown("", visible=False)
         readout = gui.add_html("")
         plot = gui.add_uplot(
             data=(np.array([0.0, 1.0]), np.full(2, np.nan)),
@@ -200,7 +216,7 @@ def result_folder(gui: viser.GuiApi) -> ResultControls:
             "method's colour: a restart; yellow dot: the step shown. Thin line in the scene: "
             "the tip's path."
         )
-    return ResultControls(readout, plot, plot_key)
+    return ResultControls(readout, plot, plot_key, compiling)
 
 
 @dataclass

@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, replace
+from dataclasses import field as dataclass_field
 from typing import Any
 
 import numpy as np
@@ -35,13 +36,16 @@ import dqfabrik
 from dqfabrik import dq
 from dqfabrik.options import DEFAULT, FIELDS, PAPER, CcdOrder, Options, Stage
 
+from .diagnosis import Diagnosis, diagnose
 from .plot import PlotData, build_plot
 from .poses import checked_pose
-from .targets import plane_normal, presets
-from .traceview import METHOD_LABELS, METHODS, TraceView
+from .targets import circle_targets, plane_normal, presets
+from .traceview import METHOD_LABELS, METHODS, TraceView, pass_groups
 
 __all__ = ["Change", "Display", "Job", "Lesson", "Settings", "Solved", "run_job"]
 
+ARM_LABEL = "its pose before this target was set"
+"""Step 0's name for the start pose when it is the arm's pose at the time the target was set."""
 START_CHOICES = ("arm", "initial")
 """Where a lesson's solve starts: the arm's pose when the target was set, or the initial pose."""
 GRANULARITIES = ("iteration", "stage", "joint")
@@ -157,16 +161,19 @@ class Job:
 
 @dataclass(frozen=True)
 class Solved:
-    """One method's answer to a job: the result (with its trace for lesson jobs) and its time."""
+    """One method's answer to a job: the result (with its trace for lesson jobs), its time,
+    and for a lesson job that missed its target, why (:func:`app.diagnosis.diagnose`)."""
 
     method: str
     result: dqfabrik.IKResult
     q0: np.ndarray
     ms: float
+    diagnosis: Diagnosis = Diagnosis()
 
 
-def run_job(chain: dqfabrik.Chain, job: Job) -> dict[str, Solved]:
-    """Solve ``job`` on ``chain`` (pure: no lesson state is touched)."""
+def run_job(chain: dqfabrik.Chain, job: Job, compiled: bool | None = None) -> dict[str, Solved]:
+    """Solve ``job`` on ``chain`` (pure: no lesson state is touched). ``compiled``: as
+    :func:`dqfabrik.solve`'s (``None``: whichever path is ready; both give the same answers)."""
     methods = job.settings.methods() if job.kind == "lesson" else (job.settings.methods()[0],)
     options = job.settings.options()
     if job.kind == "follow":
@@ -177,9 +184,19 @@ def run_job(chain: dqfabrik.Chain, job: Job) -> dict[str, Solved]:
     for method in methods:
         t0 = time.perf_counter()
         res = dqfabrik.solve(
-            chain, job.target, options, method=method, q0=job.q0, trace=_trace_mode(job)
+            chain,
+            job.target,
+            options,
+            method=method,
+            q0=job.q0,
+            trace=_trace_mode(job),
+            compiled=compiled,
         )
-        out[method] = Solved(method, res, job.q0, (time.perf_counter() - t0) * 1e3)
+        ms = (time.perf_counter() - t0) * 1e3
+        why = Diagnosis()
+        if job.kind == "lesson" and not res.converged:  # the checks its reason names
+            why = diagnose(chain, res, job.target, job.q0, options.replace(method=method), compiled)
+        out[method] = Solved(method, res, job.q0, ms, why)
     return out
 
 
@@ -202,7 +219,9 @@ class Display:
         step, last_step: the step slider (rows in single mode, iterations in compare mode).
         text: what the step does (markdown). reasons: per method, why the target was not met
             ("" when it was). out_of_reach: draw the reach sphere.
-        plot: the error plot.
+        plot: the error plot. offer: per method that failed in the paper's method where
+            Beyond the paper converges from the same start, its iterations (the panel offers
+            the switch).
     """
 
     following: bool
@@ -215,6 +234,7 @@ class Display:
     reasons: dict[str, str]
     out_of_reach: bool
     plot: PlotData | None
+    offer: dict[str, int] = dataclass_field(default_factory=dict)
 
 
 class Lesson:
@@ -235,13 +255,14 @@ class Lesson:
         self.initial_q = chain.clip(chain.default_q())
         self.arm_q = self.initial_q.copy()
         self.origin_q = self.initial_q.copy()
+        self.origin_label = "the initial pose"
         self.follow_q: np.ndarray | None = None
         self.dragging = False
         self._grab_target = np.eye(4)
         self._pending_step: int | None = None
         self.teaching = False
         self.teach_q = self.initial_q.copy()
-        self._origin_before = self.origin_q
+        self._origin_before = (self.origin_q, self.origin_label)
         self._arm_before = self.arm_q
         self.solved: dict[str, Solved] = {}
         self.views: dict[str, TraceView] = {}
@@ -266,7 +287,20 @@ class Lesson:
         if self.views and np.allclose(pose, self.target, atol=1e-12):
             return self.rerun()
         self.origin_q = self.arm_q.copy()
+        self.origin_label = ARM_LABEL
         self.target = np.array(pose, dtype=float)
+        return self._lesson_job()
+
+    def set_target_from(self, pose: np.ndarray, q0: np.ndarray, label: str) -> Job:
+        """A target solved from the start pose ``q0`` (rad), which step 0 calls ``label``: a
+        target loaded from an experiment, from the pose the run started at."""
+        self.dragging = False
+        self.teaching = False
+        self.target = np.array(pose, dtype=float)
+        self.origin_q = np.array(q0, dtype=float)
+        self.origin_label = label
+        if self.settings.start == "initial" and not np.array_equal(self.origin_q, self.initial_q):
+            self.settings = replace(self.settings, start="arm")
         return self._lesson_job()
 
     def restore(self, saved: dict) -> Job:
@@ -281,12 +315,17 @@ class Lesson:
         q = saved.get("start_q")
         if q is not None and np.shape(q) == (self.chain.dof,):
             self.origin_q = np.array(q, dtype=float)
-            if self.settings.start == "initial":
+            self.origin_label = "the saved lesson's start pose"
+            if self.settings.start == "initial" and not np.array_equal(
+                self.origin_q, self.initial_q
+            ):  # saved from another initial pose: the saved pose is the start
                 self.settings = replace(self.settings, start="arm")
         else:
             self.origin_q = self.arm_q.copy()
+            self.origin_label = ARM_LABEL
         self.dragging = False
-        self._pending_step = int(saved.get("step", 0)) or None
+        self.teaching = False
+        self._pending_step = int(saved.get("step", 0))
         return self._lesson_job()
 
     def check_pose(self, wxyz: object, position: object) -> np.ndarray:
@@ -313,6 +352,7 @@ class Lesson:
     def use_as_start(self) -> Job:
         """The taught pose becomes the start pose: the lesson re-runs from it."""
         self.origin_q = self.teach_q.copy()
+        self.origin_label = "the pose set on the Joints sliders (Use as start pose)"
         self.settings = replace(self.settings, start="arm")
         self.teaching = False
         return self._lesson_job()
@@ -326,9 +366,10 @@ class Lesson:
         """The user grabbed the gizmo: remember the arm's pose (the release solves from it)."""
         self.teaching = False
         self.dragging = True
-        self._origin_before = self.origin_q.copy()
+        self._origin_before = (self.origin_q.copy(), self.origin_label)
         self._arm_before = self.arm_q.copy()
         self.origin_q = self.arm_q.copy()
+        self.origin_label = "its pose when the drag began"
         self.follow_q = self.arm_q.copy()
         self._grab_target = self.target.copy()
 
@@ -352,9 +393,10 @@ class Lesson:
             self.target = np.array(pose, dtype=float)
         if not was_dragging:
             self.origin_q = self.arm_q.copy()
+            self.origin_label = ARM_LABEL
         elif np.allclose(self.target, self._grab_target, atol=1e-12) and self.views:
             # Nothing moved: the lesson is as it was before the grab.
-            self.origin_q, self.arm_q = self._origin_before, self._arm_before
+            (self.origin_q, self.origin_label), self.arm_q = self._origin_before, self._arm_before
             self.follow_q = None
             return None
         return self._lesson_job()
@@ -414,9 +456,10 @@ class Lesson:
         return self.chain.clip(q) if self.settings.limits else q.copy()
 
     def start_label(self) -> str:
+        """What the start pose is, for step 0's sentence."""
         if self.settings.start == "initial":
             return "the initial pose (as in the paper's experiments)"
-        return "its pose before this target was set"
+        return self.origin_label
 
     def _lesson_job(self) -> Job:
         self._seq += 1
@@ -446,10 +489,11 @@ class Lesson:
             return False
         self.solved = solved
         label = self.start_label()
+        options = job.settings.options()
         self.views = {
             m: TraceView.build(
                 self.chain, s.result.trace, m, orientation=job.settings.orientation,
-                start_label=label,
+                start_label=label, groups=pass_groups(self.chain, options.replace(method=m)),
             )
             for m, s in solved.items()
         }  # fmt: skip
@@ -553,13 +597,13 @@ class Lesson:
                 )
             text = v.describe(rows[m], head)
             marks = {m: int(v.iteration[rows[m]])}
-        reasons = {
-            m: unmet_reason(self.chain, s, self.target, self.settings)
-            for m, s in self.solved.items()
-        }
+        reasons = {m: s.diagnosis.text for m, s in self.solved.items()}
         far = self.target_distance() > self.chain.reach + self.settings.tol
         plot = build_plot(self.views, marks, self.settings.orientation)
-        return Display(False, q, dict(self.views), rows, self.step, last, text, reasons, far, plot)
+        offer = {} if self.settings.beyond else beyond_offer(self.solved)
+        return Display(
+            False, q, dict(self.views), rows, self.step, last, text, reasons, far, plot, offer
+        )
 
     def _compare_text(self, rows: dict[str, int]) -> str:
         parts = []
@@ -572,7 +616,14 @@ class Lesson:
                 state = v.stage_title(k)
             parts.append(f"**{METHOD_LABELS[m]}**: {state}, {v.error_text(k)}")
         head = f"**Iteration {self.step}/{self.last_step()}** (both from the same start pose). "
-        return head + " | ".join(parts) + "."
+        tail = ""
+        if self.settings.granularity != "iteration":
+            unit = "stage" if self.settings.granularity == "stage" else "joint turn"
+            tail = (
+                f" (Compare steps both methods by whole iterations: stepping by {unit} "
+                "applies when one method is shown.)"
+            )
+        return head + " | ".join(parts) + "." + tail
 
     def target_distance(self) -> float:
         """The target's distance from the first joint (m)."""
@@ -583,32 +634,50 @@ class Lesson:
         return int(self.solved[method].result.iterations)
 
 
-def unmet_reason(
-    chain: dqfabrik.Chain, solved: Solved, target: np.ndarray, settings: Settings
-) -> str:
-    """Why ``solved`` did not meet ``target`` ("" when it did), in one sentence."""
-    res = solved.result
-    if res.converged:
-        return ""
-    home = dq.translation(chain.offsets[0])
-    dist = float(np.linalg.norm(np.asarray(target)[:3, 3] - home))
-    if dist > chain.reach + settings.tol:
-        return (
-            f"Out of reach: the target is {dist:.3f} m from the first joint, and the arm reaches "
-            f"{chain.reach:.3f} m at full stretch (grey sphere)."
-        )
-    parts = []
-    if res.position_error <= settings.tol and settings.orientation:
-        parts.append(
-            "the position is met but this orientation is not attainable here "
-            "(try turning Orientation control off)"
-        )
-    pinned = [chain.joint_names[j] for j in np.flatnonzero(res.limited)]
-    if pinned:
-        parts.append("joints pinned at their limits: " + ", ".join(pinned))
-    if res.iterations >= settings.max_iter:
-        parts.append(f"the budget of {settings.max_iter} iterations ran out")
-    elif not parts:
-        parts.append(f"the solver stalled ({res.attempts} attempts)")
-    text = "; ".join(parts)
-    return text[0].upper() + text[1:] + "."
+def beyond_offer(solved: dict[str, Solved]) -> dict[str, int]:
+    """Per method that failed in the paper's method where Beyond the paper converges from the
+    same start: the iterations that takes (the panel offers the switch)."""
+    return {
+        m: s.diagnosis.beyond_iterations
+        for m, s in solved.items()
+        if s.diagnosis.beyond_iterations is not None
+    }
+
+
+# ------------------------------------------------------------------------ circle demo
+
+
+def circle_path(
+    chain: dqfabrik.Chain, rotation: np.ndarray, step_deg: float, q: np.ndarray
+) -> np.ndarray:
+    """The circle demo's targets (:func:`app.targets.circle_targets`), starting at the point
+    nearest the tip of the arm at ``q`` (so the first leg is short) and back to it."""
+    targets = circle_targets(chain, rotation, step_deg)
+    tip = chain.fk(q)[:3, 3]
+    first = int(np.argmin(np.linalg.norm(targets[:-1, :3, 3] - tip, axis=1)))
+    return np.concatenate([np.roll(targets[:-1], -first, axis=0), targets[[first]]])
+
+
+def circle_solve(
+    chain: dqfabrik.Chain,
+    position: np.ndarray,
+    method: str,
+    q0: np.ndarray,
+    settings: Settings,
+    compiled: bool | None = None,
+) -> dqfabrik.IKResult:
+    """One circle point: a traced position solve from the method's previous answer ``q0``."""
+    options = settings.options().replace(method=method, orientation=False)
+    return dqfabrik.solve(chain, position, options, q0=q0, trace=True, compiled=compiled)
+
+
+def circle_verdict(totals: dict[str, int], points: int) -> str:
+    """Which method needed fewer iterations per point over the whole circle (as computed)."""
+    means = {m: totals[m] / max(points, 1) for m in totals}
+    (a, ma), (b, mb) = sorted(means.items(), key=lambda kv: kv[1])
+    if ma == mb:
+        return f"Both needed {ma:.2f} iterations per point on average"
+    return (
+        f"{METHOD_LABELS[a]} needed fewer iterations per point on this circle: {ma:.2f} "
+        f"against {METHOD_LABELS[b]}'s {mb:.2f}"
+    )
