@@ -33,6 +33,7 @@ from .experiment import (
     table_html,
     target_pose,
 )
+from .fields import HINT, Commits
 from .lesson import Lesson
 from .traceview import METHOD_COLORS, css
 
@@ -72,7 +73,10 @@ class ExperimentPanel:
     """The experiment folder of one session ``target`` (a client, or the server for all tabs).
 
     ``lesson()`` returns the session's lesson (``None`` while the first robot loads);
-    ``load_target(pose (4, 4))`` sets it as the lesson's target and solves.
+    ``load_target(pose (4, 4))`` sets it as the lesson's target and solves. With ``commits``
+    (the session's :class:`~app.fields.Commits`), numbers typed in the page take effect when
+    the typing is over; without, at every value the page sends. A value assigned on the server
+    (``p.n.value = 100``, a script's or a test's) takes effect at once either way.
     """
 
     def __init__(
@@ -80,8 +84,10 @@ class ExperimentPanel:
         target: viser.ViserServer | viser.ClientHandle,
         lesson: Callable[[], Lesson | None],
         load_target: Callable[[np.ndarray], None],
+        commits: Commits | None = None,
     ) -> None:
         self.target = target
+        self._commits = commits
         self._lesson = lesson
         self._load_target = load_target
         self._lock = threading.RLock()
@@ -103,10 +109,12 @@ class ExperimentPanel:
     def _build(self, gui: viser.GuiApi) -> None:
         with gui.add_folder("Experiment (Table 1)", expand_by_default=False):
             self.intro = gui.add_markdown(INTRO)
-            self.n = gui.add_number(
-                "Targets (N)", DEFAULT_N, step=1, hint="10 to 50,000 reachable targets"
-            )
-            self.n_message = gui.add_markdown("", visible=False)
+            with gui.add_form(None) as self.n_form:  # Enter or leaving commits (app.fields)
+                self.n = gui.add_number(
+                    "Targets (N)", DEFAULT_N, step=1,
+                    hint=f"10 to 50,000 reachable targets. {HINT}",
+                )  # fmt: skip
+                self.n_message = gui.add_markdown("", visible=False)
             self.kind = gui.add_dropdown(
                 "Target kind",
                 tuple(KIND_LABELS.values()),
@@ -159,14 +167,20 @@ class ExperimentPanel:
             self.picks = {
                 key: gui.add_button(label, disabled=True) for key, label in PICK_LABELS.items()
             }
-            self.index = gui.add_number("Target #", 0, step=1, disabled=True)
-            self.index_message = gui.add_markdown("", visible=False)
+            with gui.add_form(None) as self.index_form:
+                self.index = gui.add_number("Target #", 0, step=1, disabled=True, hint=HINT)
+                self.index_message = gui.add_markdown("", visible=False)
             self.load = gui.add_button("Load target #", icon=viser.Icon.TARGET, disabled=True)
             self.picked = gui.add_markdown("")
 
     def _wire(self) -> None:
         self.n.on_update(self._on_n)
         self.index.on_update(self._on_index)
+        if self._commits is not None:
+            self._commits.watch("n", [self.n], lambda: self._take_n(self.n.value), self.n_form)
+            self._commits.watch(
+                "index", [self.index], lambda: self._take_index(self.index.value), self.index_form
+            )
         self.run.on_click(lambda _e: self._on_run())
         self.download.on_click(self._on_download)
         self.show_cloud.on_update(lambda _e: self._show_cloud())
@@ -257,11 +271,18 @@ class ExperimentPanel:
 
     # ---------------------------------------------------------------- callbacks
 
+    def _typed_in_page(self, event: viser.GuiEvent) -> bool:
+        """Whether ``event`` is a page's value that :attr:`_commits` commits later."""
+        return self._commits is not None and event.client is not None
+
     def _on_n(self, event: viser.GuiEvent) -> None:
-        if self._reverting:
+        if self._reverting or self._typed_in_page(event):
             return
+        self._take_n(event.target.value)
+
+    def _take_n(self, value: object) -> None:
         try:
-            self._n = check_n(event.target.value)
+            self._n = check_n(value)
         except ValueError as exc:
             self.n_message.content = f"*{exc}; kept {self._n:,}.*"
             self.n_message.visible = True
@@ -270,13 +291,16 @@ class ExperimentPanel:
         self.n_message.visible = False
 
     def _on_index(self, event: viser.GuiEvent) -> None:
-        if self._reverting:
+        if self._reverting or self._typed_in_page(event):
             return
+        self._take_index(event.target.value)
+
+    def _take_index(self, value: object) -> None:
         exp = self.experiment
         if exp is None:
             return
         try:
-            self._index = check_index(exp, event.target.value)
+            self._index = check_index(exp, value)
         except ValueError as exc:
             self.index_message.content = f"*{exc}; kept {self._index}.*"
             self.index_message.visible = True
@@ -441,8 +465,9 @@ class ExperimentPanel:
     def _write(self, handle, value) -> None:
         """Write ``value`` into ``handle``; its callback (run at once, in this thread) knows
         it is the server's write."""
-        if handle.value == value:
-            return
+        name = "n" if handle is self.n else "index"
+        if handle.value == value or (self._commits is not None and self._commits.pending(name)):
+            return  # the same, or being typed in (its commit decides what it shows)
         self._reverting = True
         try:
             handle.value = value

@@ -16,6 +16,7 @@ import viser
 
 from dqfabrik.options import Stage
 
+from .fields import HINT
 from .lesson import Settings, default_differences
 from .plot import AUX_CLASS, Y_SCALE
 from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS, STAGE_COLORS, STAGE_TITLES, css
@@ -245,19 +246,23 @@ class TargetControls:
     message: viser.GuiMarkdownHandle
     snap: viser.GuiButtonHandle
     presets: dict[str, viser.GuiButtonHandle]
+    form: viser.GuiFormHandle
 
 
 def target_folder(gui: viser.GuiApi) -> TargetControls:
-    """Typed target pose (kept in sync with the gizmo), snap and preset buttons."""
+    """Typed target pose (kept in sync with the gizmo), snap and preset buttons. The pose
+    fields sit in a form of their own: Enter or leaving them commits them (:mod:`app.fields`)."""
     with gui.add_folder("Target"):
-        position = gui.add_vector3("Position (m)", (0.0, 0.0, 0.0), step=0.001)
-        rpy = gui.add_vector3(
-            "Roll/pitch/yaw (°)", (0.0, 0.0, 0.0), step=0.1, hint="URDF convention: Rz Ry Rx"
-        )
-        message = gui.add_markdown("", visible=False)
+        with gui.add_form(None) as form:
+            position = gui.add_vector3("Position (m)", (0.0, 0.0, 0.0), step=0.001, hint=HINT)
+            rpy = gui.add_vector3(
+                "Roll/pitch/yaw (°)", (0.0, 0.0, 0.0), step=0.1,
+                hint=f"URDF convention: Rz Ry Rx. {HINT}",
+            )  # fmt: skip
+            message = gui.add_markdown("", visible=False)
         snap = gui.add_button("Snap to end effector", icon=viser.Icon.TARGET)
         presets = {key: gui.add_button(label) for key, label in PRESET_LABELS.items()}
-    return TargetControls(position, rpy, message, snap, presets)
+    return TargetControls(position, rpy, message, snap, presets, form)
 
 
 @dataclass
@@ -270,23 +275,30 @@ class SolverControls:
     orientation: viser.GuiCheckboxHandle
     ccd_order: viser.GuiDropdownHandle
     messages: dict[str, viser.GuiMarkdownHandle]
+    forms: dict[str, viser.GuiFormHandle]
 
 
 def solver_folder(gui: viser.GuiApi, settings: Settings) -> SolverControls:
-    """Start pose, tolerances, budget and the switches; a message line under each number."""
-    messages = {}
+    """Start pose, tolerances, budget and the switches; a message line under each number.
+    Each number sits in a form of its own with its message: Enter or leaving the field commits
+    it (:mod:`app.fields`)."""
+    messages, forms = {}, {}
     with gui.add_folder("Solver settings"):
         start = gui.add_dropdown(
             "Start from", tuple(START_LABELS.values()), initial_value=START_LABELS[settings.start]
         )
-        tol_mm = gui.add_number("Tolerance (mm)", settings.tol * 1e3, step=0.01)
-        messages["tol_mm"] = gui.add_markdown("", visible=False)
-        ori = gui.add_number(
-            "Orient. tol. (°)", round(math.degrees(settings.orientation_tol), 4), step=0.01
-        )
-        messages["orientation_tol_deg"] = gui.add_markdown("", visible=False)
-        max_iter = gui.add_number("Max iterations", settings.max_iter, step=1)
-        messages["max_iter"] = gui.add_markdown("", visible=False)
+        with gui.add_form(None) as forms["tol_mm"]:
+            tol_mm = gui.add_number("Tolerance (mm)", settings.tol * 1e3, step=0.01, hint=HINT)
+            messages["tol_mm"] = gui.add_markdown("", visible=False)
+        with gui.add_form(None) as forms["orientation_tol_deg"]:
+            ori = gui.add_number(
+                "Orient. tol. (°)", round(math.degrees(settings.orientation_tol), 4), step=0.01,
+                hint=HINT,
+            )  # fmt: skip
+            messages["orientation_tol_deg"] = gui.add_markdown("", visible=False)
+        with gui.add_form(None) as forms["max_iter"]:
+            max_iter = gui.add_number("Max iterations", settings.max_iter, step=1, hint=HINT)
+            messages["max_iter"] = gui.add_markdown("", visible=False)
         limits = gui.add_checkbox("Joint limits", settings.limits)
         orientation = gui.add_checkbox("Orientation control", settings.orientation)
         messages["orientation"] = gui.add_markdown("", visible=False)
@@ -299,7 +311,9 @@ def solver_folder(gui: viser.GuiApi, settings: Settings) -> SolverControls:
         differences = default_differences()
         if differences:
             gui.add_markdown(f"<small>{differences}</small>")
-    return SolverControls(start, tol_mm, ori, max_iter, limits, orientation, ccd_order, messages)
+    return SolverControls(
+        start, tol_mm, ori, max_iter, limits, orientation, ccd_order, messages, forms
+    )
 
 
 @dataclass

@@ -20,17 +20,19 @@ import re
 import threading
 import time
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import viser
 
 import dqfabrik
-from dqfabrik.options import Stage
+from dqfabrik.options import FIELDS, Stage
 
 from . import guard
 from . import gui as panel
 from .experiment_panel import ExperimentPanel
+from .fields import Commits, install_page_script
 from .lesson import Display, Job, Lesson, Settings, display_value, run_job
 from .lessons import builtin_lessons, dumps, loads, snapshot
 from .poses import BadPose, pose_parts, rpy_to_wxyz, wxyz_to_rpy
@@ -51,6 +53,9 @@ CIRCLE_PAUSE = 0.15
 """Seconds between two circle points, so the demo can be watched."""
 COMPARE_GAP = 1.3
 """The compare arm stands this many robot sizes to the right of the main one."""
+TYPED = {"tol_mm": "tol", "orientation_tol_deg": "orientation_tol", "max_iter": "max_iter"}
+"""The settings a person types (panel name: option), committed by :mod:`app.fields` (Enter,
+leaving the field, a pause)."""
 
 
 @dataclass(frozen=True)
@@ -103,9 +108,12 @@ class Session:
         settings: Settings | None = None,
         *,
         threaded: bool = True,
+        clock: Callable[[], float] = time.monotonic,
     ) -> None:
         self.target = target
         self.threaded = threaded
+        # Typed values commit when the typing is over (app.fields), on ``clock``.
+        self.fields = Commits(clock=clock, threaded=threaded, name=f"dqfabrik-fields-{id(self):x}")
         self.specs = {s.label: s for s in specs}
         if initial.label not in self.specs:
             self.specs = {initial.label: initial, **self.specs}
@@ -133,6 +141,7 @@ class Session:
         # options, range) before viser or a callback sees it; a bad one is dropped. Installed
         # before the first widget goes to the page, which may answer at once.
         guard.check_panel(gui)
+        install_page_script(gui)  # Enter or leaving a typed field commits it
         self.ui_lesson = panel.lesson_folder(gui)
         self.ui_steps = panel.step_folder(gui)
         self.ui_joints = panel.joints_folder(gui)
@@ -141,7 +150,9 @@ class Session:
         self.ui_target = panel.target_folder(gui)
         self.ui_solver = panel.solver_folder(gui, self._settings)
         self.ui_circle = panel.circle_folder(gui)
-        self.experiment = ExperimentPanel(target, lambda: self.lesson, self.set_target)
+        self.experiment = ExperimentPanel(
+            target, lambda: self.lesson, self.set_target, commits=self.fields
+        )
         self._builtin = builtin_lessons()
         self.ui_lessons = panel.lessons_folder(gui, list(self._builtin))
         self.worker = _worker(self, threaded)
@@ -183,8 +194,10 @@ class Session:
         return self._change(name, value)
 
     def drain(self) -> int:
-        """Run the pending jobs now, in this thread (a session built with ``threaded=False``);
-        returns how many ran."""
+        """Commit the typed values that are due (Enter, leaving the field, or a pause over by
+        the session's clock), then run the pending jobs now, in this thread (a session built
+        with ``threaded=False``); returns how many jobs ran."""
+        self.fields.run_due()
         return self.worker.run_pending()
 
     def wait_idle(self, timeout: float = 60.0) -> bool:
@@ -224,6 +237,7 @@ class Session:
         self._closed = True
         self._playing = False
         self._circle = None
+        self.fields.close()
         self.experiment.close()
         self.worker.close()
 
@@ -250,6 +264,10 @@ class Session:
         }
         for name, handle in fields.items():
             handle.on_update(self._on_field(name))
+        for name in TYPED:
+            self.fields.watch(
+                name, [fields[name]], lambda n=name: self._commit_setting(n), sv.forms[name]
+            )
         choices = {
             "method": (self.ui_setup.method, {METHOD_LABELS[m]: m for m in METHODS}),
             "start": (sv.start, _inverse(panel.START_LABELS)),
@@ -259,8 +277,9 @@ class Session:
         self._choices = {name: labels for name, (_, labels) in choices.items()}
         for name, (handle, labels) in choices.items():
             handle.on_update(self._on_choice(name, labels))
-        tg.position.on_update(self._on_pose_fields)
-        tg.rpy.on_update(self._on_pose_fields)
+        self.fields.watch(
+            "target", [tg.position, tg.rpy], self._commit_pose, tg.form, self._on_pose_fields
+        )
         tg.snap.on_click(self._on_snap)
         for key, button in tg.presets.items():
             button.on_click(self._on_preset(key))
@@ -289,9 +308,15 @@ class Session:
 
     def _on_field(self, name: str):
         def callback(event: viser.GuiEvent) -> None:
+            if name in TYPED and event.client is not None:
+                return  # typed in the page: committed when the typing is over (self.fields)
             self._change(name, event.target.value)
 
         return callback
+
+    def _commit_setting(self, name: str) -> None:
+        """A typed setting's value, committed (:mod:`app.fields`)."""
+        self._change(name, self._widgets[name].value)
 
     def _change(self, name: str, value: object) -> bool:
         with self.lock:
@@ -304,9 +329,7 @@ class Session:
             change = lesson.change(name, value)
             note = self.ui_solver.messages.get(name)
             if note is not None:
-                note.content = (
-                    "" if change.accepted else f"*{change.message}; kept the last value.*"
-                )
+                note.content = "" if change.accepted else _refusal(lesson, name, value, change)
                 note.visible = not change.accepted
             if not change.accepted and name in self._fields:
                 kept = display_value(lesson.settings, name)
@@ -327,6 +350,7 @@ class Session:
             if lesson is None or scene is None or event.target is not scene.gizmo:
                 return
             if event.phase == "start":
+                self.fields.cancel("target")  # the drag replaces a typed, uncommitted pose
                 lesson.gesture_start()
                 self._draw()
                 return
@@ -353,11 +377,20 @@ class Session:
                 self._draw()
 
     def _on_pose_fields(self, event: viser.GuiEvent) -> None:
+        """A value of the typed pose fields from the page: an edit (committed when the typing
+        is over, :meth:`_commit_pose`), unless it echoes what the server showed."""
         if event.client is None:
             return  # the server's own write
         value = tuple(float(v) for v in event.target.value)
-        if any(np.allclose(value, v, atol=1e-9) for v in self._shown):
+        if not self.fields.pending("target") and any(
+            np.allclose(value, v, atol=1e-9) for v in self._shown
+        ):
             return  # the page echoing a value the server showed, not an edit
+        self.fields.edited("target")
+
+    def _commit_pose(self) -> None:
+        """The typed pose, committed: the target moves there, or the message says why not and
+        the fields show the target in force."""
         tg = self.ui_target
         with self.lock:
             lesson = self.lesson
@@ -366,8 +399,9 @@ class Session:
             try:
                 pose = lesson.check_pose(rpy_to_wxyz(tg.rpy.value), tg.position.value)
             except (BadPose, ValueError) as exc:
-                tg.message.content = f"*Target refused: {exc}.*"
+                tg.message.content = f"*Target refused: {exc}; kept the target in force.*"
                 tg.message.visible = True
+                self._sync_fields(lesson.target)
                 return
             tg.message.visible = False
             if np.allclose(pose, lesson.target, atol=1e-5):
@@ -833,6 +867,8 @@ class Session:
         self._sync_fields(pose)
 
     def _sync_fields(self, pose: np.ndarray) -> None:
+        if self.fields.pending("target"):
+            return  # being typed in: its commit decides what the fields show
         wxyz, pos = pose_parts(pose)
         position = tuple(float(v) for v in np.round(pos, 4))
         rpy = tuple(float(v) for v in np.round(wxyz_to_rpy(wxyz), 2))
@@ -854,7 +890,10 @@ class Session:
 
     def _show_setting(self, name: str, value: object) -> None:
         """Write ``value`` into setting ``name``'s widget; its callback (which fires at once,
-        in this thread) knows it is the server's write, not a user's edit."""
+        in this thread) knows it is the server's write, not a user's edit. A field being
+        typed in is not written: its commit decides what it shows."""
+        if self.fields.pending(name):
+            return
         self._write(name, self._widgets[name], value)
 
     def _write(self, name: str, handle: object, value: object) -> None:
@@ -908,6 +947,25 @@ def _worker(session: Session, threaded: bool) -> LatestWorker:
         name=f"dqfabrik-session-{id(session):x}",
         threaded=threaded,
     )
+
+
+def _refusal(lesson: Lesson, name: str, value: object, change) -> str:
+    """The message under setting ``name``'s field when ``value`` was refused: the value, why,
+    and the value in force."""
+    kept = display_value(lesson.settings, name)
+    if name in TYPED:
+        unit = FIELDS[TYPED[name]].unit
+        return f"*{_typed(value)}: {change.message}; kept {_typed(kept)} {unit}.*"
+    if isinstance(kept, bool):
+        return f"*{change.message}; kept {'on' if kept else 'off'}.*"
+    return f"*{change.message}; kept {kept}.*"
+
+
+def _typed(value: object) -> str:
+    """A typed number as the message under its field names it."""
+    if isinstance(value, float) and value == int(value) and abs(value) < 1e15:
+        return str(int(value))
+    return f"{value:g}" if isinstance(value, float) else str(value)
 
 
 def _inverse(labels: dict[str, str]) -> dict[str, str]:
