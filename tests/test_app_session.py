@@ -146,10 +146,13 @@ def test_bad_gizmo_messages_are_dropped(app):
 
 
 def _typed(s: Session, handle, value) -> None:
-    """A user's edit of a field: the value lands, then the callback runs with the client set
-    (what viser does for a browser's update; a server-side assignment has ``client=None``)."""
+    """A user's edit of a field, then Enter: the value lands, the callback runs with the client
+    set (what viser does for a browser's update; a server-side assignment has
+    ``client=None``), and the form's submit commits it (app.fields; tests/test_app_fields.py
+    types key by key)."""
     handle.value = value
     s._on_pose_fields(SimpleNamespace(client="a browser tab", target=handle))
+    s.fields.commit("target")
 
 
 def test_typed_fields_move_the_gizmo(app):
