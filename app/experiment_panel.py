@@ -65,6 +65,13 @@ INTRO = (
 )
 
 
+def _shown(value: object) -> str:
+    """A typed number as its refusal message names it (``5``, not ``5.0``)."""
+    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
+        return str(int(value))
+    return repr(value) if isinstance(value, str) else str(value)
+
+
 def _rgb(m: str, alpha: float | None = None) -> str:
     return css(METHOD_COLORS[m], alpha)
 
@@ -284,7 +291,7 @@ class ExperimentPanel:
         try:
             self._n = check_n(value)
         except ValueError as exc:
-            self.n_message.content = f"*{exc}; kept {self._n:,}.*"
+            self.n_message.content = f"*{_shown(value)}: {exc}; kept {self._n:,}.*"
             self.n_message.visible = True
             self._write(self.n, self._n)
             return
@@ -302,7 +309,7 @@ class ExperimentPanel:
         try:
             self._index = check_index(exp, value)
         except ValueError as exc:
-            self.index_message.content = f"*{exc}; kept {self._index}.*"
+            self.index_message.content = f"*{_shown(value)}: {exc}; kept {self._index}.*"
             self.index_message.visible = True
             self._write(self.index, self._index)
             return
