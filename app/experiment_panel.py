@@ -194,7 +194,7 @@ class ExperimentPanel:
         self.colour_by.on_update(lambda _e: self._recolour())
         for key, button in self.picks.items():
             button.on_click(self._on_pick(key))
-        self.load.on_click(lambda _e: self.load_index(self._index))
+        self.load.on_click(lambda _e: self._on_load())
 
     # ------------------------------------------------------------------- public
 
@@ -204,6 +204,8 @@ class ExperimentPanel:
 
     def start(self) -> bool:
         """Run an experiment as the Run button does; ``False`` if none could start."""
+        if self._commits is not None:
+            self._commits.flush()  # a typed N (and typed settings) in force first
         lesson = self._lesson()
         if lesson is None:
             self.status.content = "*The robot is still loading.*"
@@ -314,6 +316,11 @@ class ExperimentPanel:
             self._write(self.index, self._index)
             return
         self.index_message.visible = False
+
+    def _on_load(self) -> None:
+        if self._commits is not None:
+            self._commits.flush("index")  # a typed target # in force first
+        self.load_index(self._index)
 
     def _on_run(self) -> None:
         if self.runner.running:

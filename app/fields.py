@@ -208,14 +208,25 @@ class Commits:
             due = self._due.get(name)
             return None if due is None else max(due - self.clock(), 0.0)
 
-    def run_due(self) -> list[str]:
+    def flush(self, *names: str) -> list[str]:
+        """Commit the pending fields among ``names`` (all pending ones without names) now, in
+        this thread: a button that acts on the settings first puts in force what was typed
+        (the page's focus leaves the field only as the click arrives)."""
+        return self.run_due(names or None)
+
+    def run_due(self, force: Iterable[str] | None = ()) -> list[str]:
         """Commit every field whose pause is over (or that was committed explicitly), in this
-        thread; returns their names in the order they were applied."""
+        thread; returns their names in the order they were applied. Fields in ``force`` (every
+        pending field when ``force`` is ``None``) commit now if pending."""
         done = []
         while True:
             with self._cond:
                 now = self.clock()
-                ready = [n for n, t in self._due.items() if t <= now]
+                ready = [
+                    n
+                    for n, t in self._due.items()
+                    if t <= now or force is None or n in force  # type: ignore[operator]
+                ]
                 if not ready or self._closed:
                     return done
                 name = min(ready, key=self._due.__getitem__)

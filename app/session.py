@@ -410,6 +410,7 @@ class Session:
         self.set_target(pose)
 
     def _on_snap(self, _event: object) -> None:
+        self.fields.flush()  # what was typed is in force before the button acts
         with self.lock:
             if self.lesson is None:
                 return
@@ -419,6 +420,7 @@ class Session:
 
     def _on_preset(self, key: str):
         def callback(_event: object) -> None:
+            self.fields.flush()
             lesson = self.lesson
             if lesson is not None:
                 self._circle = None
@@ -506,6 +508,7 @@ class Session:
         self._redraw()
 
     def _on_circle(self, _event: object) -> None:
+        self.fields.flush()
         if self._circle is not None:
             self._circle = None
             self.ui_circle.run.label = "Run circle"
@@ -516,6 +519,7 @@ class Session:
         self.worker.submit("circle", self._circle)
 
     def _on_save_lesson(self, event: viser.GuiEvent) -> None:
+        self.fields.flush()  # the file holds what the panel shows
         with self.lock:
             if self.lesson is None or self.robot is None or event.client is None:
                 return

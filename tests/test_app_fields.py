@@ -74,6 +74,16 @@ def test_fields_are_independent_and_a_cancelled_edit_never_commits():
     assert c.run_due() == [] and applied == ["a"] and c.due_in("b") is None
 
 
+def test_flush_commits_what_is_pending_now():
+    """A button that acts on the settings first commits what was typed (all, or the named)."""
+    c, clock, applied = _commits()
+    c.edited("a")
+    c.edited("b")
+    assert c.flush("b") == ["b"] and c.pending("a")
+    assert c.flush() == ["a"] and applied == ["b", "a"]
+    assert c.flush() == []  # nothing pending: nothing happens
+
+
 def test_a_failing_apply_is_logged_and_the_others_still_commit(caplog):
     clock = ManualClock()
     c = Commits(clock=clock, threaded=False)
@@ -278,6 +288,35 @@ def test_targets_n_typed_as_50000(app):
     assert p.n_message.visible and "kept 50,000" in p.n_message.content
     p.n.value = 1000  # a server-side assignment takes effect at once
     assert p._n == 1000
+
+
+def test_run_right_after_typing_n_runs_the_typed_n(app):
+    """Typing N and clicking Run before the pause is over: the run has the typed N (the click
+    commits it first), and so does the panel."""
+    _, s, clock = app
+    p = s.experiment
+    _type(s, clock, p.n, [1, 12])
+    assert p.start() and p.wait(120)
+    assert p.experiment.n_requested == 12 and p._n == 12 and p.n.value == 12
+    assert not s.fields.pending("n")
+    p.n.value = 1000
+
+
+def test_a_preset_right_after_typing_a_tolerance_solves_with_it(app):
+    """Typing a tolerance and clicking a preset at once: the preset's solve has the typed
+    tolerance; the commit's own re-run is superseded (one solve runs)."""
+    _, s, clock = app
+    sv = s.ui_solver
+    _type(s, clock, sv.tol_mm, [2.0])
+    ran = s.worker.ran["lesson"]
+    s._on_preset("far")(None)
+    s.drain()
+    assert s.lesson.settings.tol == pytest.approx(2e-3)
+    assert s.lesson.solved["fabrik"].result.iterations >= 0
+    assert s.published[-1].kind == "lesson" and s.worker.ran["lesson"] - ran == 1
+    np.testing.assert_allclose(s.lesson.target, s.lesson.presets["far"])
+    s.change("tol_mm", 1.0)
+    s.drain()
 
 
 def test_every_typed_field_says_how_it_commits(app):
