@@ -43,6 +43,7 @@ __all__ = [
     "Commits",
     "ManualClock",
     "install_page_script",
+    "send_script",
 ]
 
 log = logging.getLogger(__name__)
@@ -265,11 +266,17 @@ class Commits:
 
 def install_page_script(gui: Any) -> None:
     """Send :data:`PAGE_SCRIPT` to the page(s) of ``gui`` (a ``viser.GuiApi``: one client's,
-    or the server's). ``RuntimeError`` if viser no longer has the message (a viser upgrade that
-    needs this module updated)."""
+    or the server's)."""
+    send_script(gui, PAGE_SCRIPT)
+
+
+def send_script(gui: Any, source: str) -> None:
+    """Run ``source`` (JavaScript) in the page(s) of ``gui``, through viser's own message for
+    that (it sends plotly's code the same way). ``RuntimeError`` if viser no longer has the
+    message (a viser upgrade that needs this module updated)."""
     from viser import _messages
 
     message = getattr(_messages, "RunJavascriptMessage", None)
     if message is None or "source" not in inspect.signature(message).parameters:
         raise RuntimeError("viser has no RunJavascriptMessage(source): app/fields.py needs work")
-    gui._websock_interface.queue_message(message(source=PAGE_SCRIPT))
+    gui._websock_interface.queue_message(message(source=source))

@@ -79,6 +79,42 @@ def colour_key() -> str:
 PROJECTOR_CSS = "<style>html { font-size: 21px !important; }</style>"
 """Mantine sizes everything in rem: a larger root font scales the whole panel for a room."""
 
+CAPTION_ID = "dqf-caption"
+"""The DOM id of projector mode's caption (in its step panel)."""
+STEP_BAR = ("◀ Prev", "Play / Pause", "Next ▶")
+"""Projector mode's step bar, one row (:data:`app.projector.KEYS` press the same buttons)."""
+PROJECTOR_KEYS = "N or Page Down: next step, B or Page Up: back, P: play or pause"
+STEP_PANEL_WIDTH = 820
+"""Pixels: the step panel and the control panel (384 px, at the right) side by side fit in a
+window 1,280 px wide."""
+
+
+@dataclass
+class ProjectorControls:
+    panel: viser.PanelHandle
+    caption: viser.GuiHtmlHandle
+    bar: viser.GuiButtonGroupHandle
+
+
+def projector_panel(gui: viser.GuiApi) -> ProjectorControls:
+    """Projector mode's own window at the bottom left of the 3D view: the step's caption and a
+    step bar, shown while projector mode is on. It stays when the control panel is collapsed
+    (its own header minimises it)."""
+    panel = gui.add_panel(visible=False)
+    with panel.add_tab("Step", viser.Icon.PRESENTATION):
+        caption = gui.add_html(caption_html(""))
+        bar = gui.add_button_group("Step", STEP_BAR, hint=f"Keys: {PROJECTOR_KEYS}")
+    panel.float(x=16, y=-16, width=STEP_PANEL_WIDTH)
+    return ProjectorControls(panel, caption, bar)
+
+
+def caption_html(text: str) -> str:
+    """The caption (plain text, lines split by newlines) as HTML under :data:`CAPTION_ID`."""
+    return (
+        f'<div id="{CAPTION_ID}" style="white-space:pre-line;font-size:1.05em;line-height:1.4;'
+        f'padding:0 0.6em">{html.escape(text)}</div>'
+    )
+
 
 @dataclass
 class LessonControls:
@@ -98,8 +134,9 @@ def lesson_folder(gui: viser.GuiApi) -> LessonControls:
         projector = gui.add_checkbox(
             "Projector",
             False,
-            hint="Large text, and the step as a caption in the 3D view (the panel collapses "
-            "with the button at its top right)",
+            hint="Large text, and the step with a step bar in a window of its own at the bottom "
+            f"left (keys: {PROJECTOR_KEYS}); the control panel collapses with a click on its "
+            "header",
         )
         style = gui.add_html("")
     return LessonControls(instructions, key, status, projector, style)

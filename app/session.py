@@ -29,7 +29,7 @@ import viser
 import dqfabrik
 from dqfabrik.options import FIELDS, Stage
 
-from . import guard
+from . import guard, projector
 from . import gui as panel
 from .experiment_panel import ExperimentPanel
 from .fields import Commits, install_page_script
@@ -88,12 +88,11 @@ class _Scene:
     trails: TrailLayer
     gizmo: viser.TransformControlsHandle
     offset: np.ndarray
-    caption: viser.LabelHandle
 
     def remove(self) -> None:
         for layer in (self.main, self.other, self.reach, self.trails):
             layer.remove()
-        for node in (*self.env, self.gizmo, self.caption):
+        for node in (*self.env, self.gizmo):
             node.remove()
 
 
@@ -142,7 +141,9 @@ class Session:
         # before the first widget goes to the page, which may answer at once.
         guard.check_panel(gui)
         install_page_script(gui)  # Enter or leaving a typed field commits it
+        projector.install(gui)  # projector mode's caption, step bar and keys
         self.ui_lesson = panel.lesson_folder(gui)
+        self.ui_projector = panel.projector_panel(gui)
         self.ui_steps = panel.step_folder(gui)
         self.ui_joints = panel.joints_folder(gui)
         self.ui_result = panel.result_folder(gui)
@@ -291,6 +292,7 @@ class Session:
         st.count.on_update(lambda _e: self._redraw())
         self.ui_setup.robot.on_update(self._on_robot)
         self.ui_lesson.projector.on_update(lambda _e: self._on_projector())
+        self.ui_projector.bar.on_click(self._on_step_bar)
         self.ui_circle.run.on_click(self._on_circle)
         self.ui_circle.clear.on_click(self._on_clear_trails)
         lessons = self.ui_lessons
@@ -505,7 +507,16 @@ class Session:
     def _on_projector(self) -> None:
         on = bool(self.ui_lesson.projector.value)
         self.ui_lesson.style.content = panel.PROJECTOR_CSS if on else ""
-        self._redraw()
+        self.ui_projector.panel.visible = on
+        self._redraw()  # the caption comes with the step drawn
+
+    def _on_step_bar(self, event: viser.GuiEvent) -> None:
+        """Projector mode's step bar: the same as Prev, Play and Next."""
+        which = panel.STEP_BAR.index(event.target.value)
+        if which == 1:
+            self._set_playing(not self._playing)
+        else:
+            self._move_step(-1 if which == 0 else 1, stop=True)
 
     def _on_circle(self, _event: object) -> None:
         self.fields.flush()
@@ -627,17 +638,6 @@ class Session:
                 trails=TrailLayer(target, robot),
                 gizmo=gizmo,
                 offset=offset,
-                caption=target.scene.add_label(
-                    "/caption",
-                    "",
-                    # Above and left of the base, clear of the panel on the right.
-                    position=tuple(
-                        -0.6 * self._compare_offset(robot) / COMPARE_GAP
-                        + np.array([0.0, 0.0, 1.15 * robot.size])
-                    ),
-                    font_screen_scale=1.8,
-                    visible=False,
-                ),
             )
             self._sync_fields(lesson.target)
             self._sync_settings()
@@ -757,9 +757,8 @@ class Session:
             scene.other.label.visible = comparing
             scene.other.show_target(lesson.target if comparing else None)
             self.ui_steps.text.content = panel.step_html(d.text)
-            scene.caption.visible = bool(self.ui_lesson.projector.value)
-            if scene.caption.visible:
-                scene.caption.text = _caption(d)
+            if self.ui_lesson.projector.value:  # the caption in the step panel
+                self.ui_projector.caption.content = panel.caption_html(_caption(d))
             shown = d.q[methods[0]]
             self.ui_joints.bars.content = joint_bars_html(lesson.chain, shown)
             if not lesson.teaching:
@@ -983,7 +982,7 @@ def _plane_axes(normal: np.ndarray) -> tuple[bool, bool, bool]:
 
 
 def _caption(d: Display) -> str:
-    """The step in a few words, for the caption in the 3D view (projector mode)."""
+    """The step in a few words, for projector mode's caption."""
     if d.following or not d.views:
         return re.sub(r"\*+", "", d.text.split(".")[0])
     parts = []

@@ -398,13 +398,33 @@ def test_teach_sliders_and_joint_bars(app):
 
 
 def test_projector_mode(app):
-    """Projector mode enlarges the panel's text and captions the step in the 3D view."""
+    """Projector mode enlarges the panel's text and shows its step window with the step's
+    caption; its step bar steps like Prev, Play and Next (tests/test_browser_fields.py looks at
+    the page)."""
+    from app.gui import STEP_BAR
+
     _, s = app
     s.ui_lesson.projector.value = True
-    assert "font-size" in s.ui_lesson.style.content
-    assert s._scene.caption.visible and "FABRIK: iteration" in s._scene.caption.text
+    assert "font-size" in s.ui_lesson.style.content and s.ui_projector.panel.visible
+    assert "FABRIK: iteration" in s.ui_projector.caption.content
+    last = s.lesson.last_step()
+    s.ui_steps.step.value = 0
+    bar = s.ui_projector.bar
+    for label, step in ((STEP_BAR[2], 1), (STEP_BAR[2], 2), (STEP_BAR[0], 1)):
+        bar._impl.value = label  # as the page's click sends it
+        s._on_step_bar(SimpleNamespace(target=bar, client="a tab"))
+        assert s.lesson.step == step
+    assert f"iteration {s.lesson.display().views['fabrik'].iteration[1]}" in (
+        s.ui_projector.caption.content
+    )
+    bar._impl.value = STEP_BAR[1]
+    s._on_step_bar(SimpleNamespace(target=bar, client="a tab"))
+    assert s.playing
+    while s.play_tick():
+        pass
+    assert s.lesson.step == last and not s.playing
     s.ui_lesson.projector.value = False
-    assert s.ui_lesson.style.content == "" and not s._scene.caption.visible
+    assert s.ui_lesson.style.content == "" and not s.ui_projector.panel.visible
 
 
 def test_switch_robot(app):

@@ -142,3 +142,108 @@ def test_targets_n_typed_as_50000(tab: Tab):
     _shot(tab, "targets_n_refused")
     p.n.value = 1000  # as a script sets it: at once
     _until(lambda: box.input_value() == "1000", 10, "1000 shown")
+
+
+# ------------------------------------------------------------------------- projector mode
+
+
+def _caption_box(page) -> dict | None:
+    """Projector mode's caption and step bar as the page lays them out (CSS pixels): each
+    one's box, whether the page shows it whole (the element is on top at its corners), the
+    caption's text, and the control panel's inside left edge (None when it is collapsed)."""
+    from app.gui import CAPTION_ID, STEP_BAR
+
+    return page.evaluate(
+        """([id, bar]) => {
+            const cap = document.getElementById(id);
+            if (!cap) return null;
+            const buttons = [...document.querySelectorAll('button')].filter(
+                (b) => bar.includes(b.textContent.trim()));
+            const whole = (e) => {
+                const r = e.getBoundingClientRect();
+                const corners = [[r.left + 6, r.top + 6], [r.right - 6, r.top + 6],
+                                 [r.left + 6, r.bottom - 6], [r.right - 6, r.bottom - 6]];
+                return r.width > 0 && corners.every(([x, y]) => {
+                    const hit = document.elementFromPoint(x, y);
+                    return hit !== null && (hit === e || e.contains(hit));
+                });
+            };
+            const box = (e) => { const r = e.getBoundingClientRect();
+                return {left: r.left, right: r.right, top: r.top, bottom: r.bottom,
+                        whole: whole(e)}; };
+            const step = document.getElementById('dqf-step');
+            const s = step ? step.getBoundingClientRect() : null;
+            return {text: cap.textContent, boxes: [cap, ...buttons].map(box),
+                    buttons: buttons.length, vw: window.innerWidth, vh: window.innerHeight,
+                    panel: s && s.height > 0 ? s.left : null};
+        }""",
+        [CAPTION_ID, list(STEP_BAR)],
+    )
+
+
+def _fits(box: dict | None) -> None:
+    """The caption and the step bar are whole, inside the window, and clear of the panel."""
+    assert box is not None, "no caption"
+    assert box["buttons"] == 3, box
+    for b in box["boxes"]:
+        assert b["whole"], box
+        assert 0 <= b["left"] and b["right"] <= box["vw"], box
+        assert 0 <= b["top"] and b["bottom"] <= box["vh"], box
+        if box["panel"] is not None:
+            assert b["right"] <= box["panel"], box
+
+
+@pytest.mark.parametrize("size", [(1280, 720), (1366, 768)])
+def test_projector_mode_fits_and_steps_with_the_panel_collapsed(browser, served, size):  # noqa: F811
+    """Projector mode at a projector's size, single and compare: its caption and step bar are
+    whole, inside the window and clear of the control panel, and the caption says what the
+    step is; with the control panel collapsed, the keys (N, Page Down, B) and the step bar step
+    through the lesson."""
+    from app.gui import STEP_BAR
+    from app.session import _caption
+
+    t = _open(browser, served, size=size)
+    try:
+        page, s = t.page, t.session
+        page.locator(f"input[id='{s.ui_lesson.projector._impl.uuid}']").click()
+        _until(lambda: _caption_box(page) is not None, 30, "the caption")
+        _until(lambda: _caption_box(page)["text"] == _caption(s.lesson.display()), 30, "text")
+        _fits(_caption_box(page))
+        t.shot(f"projector_{size[0]}x{size[1]}")
+        before = s.published[-1].seq
+        page.locator(f"input[id='{s.ui_setup.compare._impl.uuid}']").click()
+        _until(
+            lambda: (
+                s.lesson.settings.compare and s.wait_idle(0.05) and s.published[-1].seq > before
+            ),
+            60,
+            "compare's solve",
+        )
+        _until(lambda: "CCD: iteration" in _caption_box(page)["text"], 30, "both methods")
+        _until(lambda: _caption_box(page)["text"] == _caption(s.lesson.display()), 30, "text")
+        _fits(_caption_box(page))
+        t.shot(f"projector_{size[0]}x{size[1]}_compare")
+        # Collapse the panel (a click on its header), then step without it.
+        page.get_by_text("Connected", exact=True).click()
+        _until(lambda: _caption_box(page)["panel"] is None, 30, "the panel collapsed")
+        s.ui_steps.step.value = 0
+        _until(lambda: s.lesson.step == 0 and "iteration 0" in _caption_box(page)["text"], 30, "0")
+        page.evaluate("() => document.activeElement && document.activeElement.blur()")
+        page.keyboard.press("n")
+        _until(lambda: s.lesson.step == 1, 30, "N: the next step")
+        _until(lambda: _caption_box(page)["text"] == _caption(s.lesson.display()), 30, "text")
+        page.keyboard.press("PageDown")
+        _until(lambda: s.lesson.step == 2, 30, "Page Down: the next step")
+        page.keyboard.press("b")
+        _until(lambda: s.lesson.step == 1, 30, "B: the step before")
+        page.get_by_role("button", name=STEP_BAR[2]).click()
+        _until(lambda: s.lesson.step == 2, 30, "the step bar's Next")
+        _until(lambda: _caption_box(page)["text"] == _caption(s.lesson.display()), 30, "text")
+        _fits(_caption_box(page))
+        t.shot(f"projector_{size[0]}x{size[1]}_collapsed")
+        page.get_by_text("Connected", exact=True).click()  # the control panel back
+        _until(lambda: _caption_box(page)["panel"] is not None, 30, "the panel expanded")
+        page.locator(f"input[id='{s.ui_lesson.projector._impl.uuid}']").click()
+        _until(lambda: _caption_box(page) is None, 30, "the step window gone with projector mode")
+    finally:
+        t.page.close()
