@@ -102,17 +102,19 @@ def projector_panel(gui: viser.GuiApi) -> ProjectorControls:
     (its own header minimises it)."""
     panel = gui.add_panel(visible=False)
     with panel.add_tab("Step", viser.Icon.PRESENTATION):
-        caption = gui.add_html(caption_html(""))
+        caption = gui.add_html("")
         bar = gui.add_button_group("Step", STEP_BAR, hint=f"Keys: {PROJECTOR_KEYS}")
     panel.float(x=16, y=-16, width=STEP_PANEL_WIDTH)
     return ProjectorControls(panel, caption, bar)
 
 
 def caption_html(text: str) -> str:
-    """The caption (plain text, lines split by newlines) as HTML under :data:`CAPTION_ID`."""
+    """The caption (plain text, lines split by newlines) as HTML under :data:`CAPTION_ID`,
+    with projector mode's larger text: the step window keeps it while the control panel is
+    collapsed (viser unmounts a collapsed panel's content, its style element too)."""
     return (
-        f'<div id="{CAPTION_ID}" style="white-space:pre-line;font-size:1.05em;line-height:1.4;'
-        f'padding:0 0.6em">{html.escape(text)}</div>'
+        f'{PROJECTOR_CSS}<div id="{CAPTION_ID}" style="white-space:pre-line;font-size:1.05em;'
+        f'line-height:1.4;padding:0 0.6em">{html.escape(text)}</div>'
     )
 
 

@@ -240,6 +240,9 @@ def test_projector_mode_fits_and_steps_with_the_panel_collapsed(browser, served,
         _until(lambda: s.lesson.step == 2, 30, "the step bar's Next")
         _until(lambda: _caption_box(page)["text"] == _caption(s.lesson.display()), 30, "text")
         _fits(_caption_box(page))
+        root_px = "() => getComputedStyle(document.documentElement).fontSize"
+        assert page.evaluate(root_px) == "21px"  # projector's large text, panel collapsed
+        page.mouse.move(5, 5)  # no tooltip over the step window
         t.shot(f"projector_{size[0]}x{size[1]}_collapsed")
         page.get_by_text("Connected", exact=True).click()  # the control panel back
         _until(lambda: _caption_box(page)["panel"] is not None, 30, "the panel expanded")
