@@ -103,7 +103,7 @@ def projector_panel(gui: viser.GuiApi) -> ProjectorControls:
     panel = gui.add_panel(visible=False)
     with panel.add_tab("Step", viser.Icon.PRESENTATION):
         caption = gui.add_html("")
-        bar = gui.add_button_group("Step", STEP_BAR, hint=f"Keys: {PROJECTOR_KEYS}")
+        bar = gui.add_button_group("Steps", STEP_BAR, hint=f"Keys: {PROJECTOR_KEYS}")
     panel.float(x=16, y=-16, width=STEP_PANEL_WIDTH)
     return ProjectorControls(panel, caption, bar)
 
