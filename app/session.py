@@ -134,6 +134,7 @@ class Session:
         # thread, and the callback must not take the server's value for a user's edit.
         self._writing: str | None = None
         self._settings = settings or Settings()
+        self._kept: dict[str, object] = {}  # the value each refusal message says is kept
 
         gui = target.gui
         # Every value the socket brings for this panel is checked against its widget (type,
@@ -332,6 +333,7 @@ class Session:
             note = self.ui_solver.messages.get(name)
             if note is not None:
                 note.content = "" if change.accepted else _refusal(lesson, name, value, change)
+                self._kept[name] = display_value(lesson.settings, name)
                 note.visible = not change.accepted
             if not change.accepted and name in self._fields:
                 kept = display_value(lesson.settings, name)
@@ -887,6 +889,9 @@ class Session:
         self.experiment.lesson_changed()
         for name in self._fields:
             self._show_setting(name, display_value(settings, name))
+        for name, note in self.ui_solver.messages.items():
+            if note.visible and self._kept.get(name) != display_value(settings, name):
+                note.visible = False  # "kept ..." is no longer the value in force
         for name, labels in self._choices.items():
             label = next(k for k, v in labels.items() if v == getattr(settings, name))
             self._show_setting(name, label)

@@ -219,6 +219,26 @@ def test_a_budget_out_of_range_is_refused_and_the_value_in_force_shown(app):
     s.drain()
 
 
+def test_a_refusal_message_goes_when_its_kept_value_is_no_longer_in_force(app):
+    """ "kept 200 iterations" stays while 200 is in force, and goes when another budget comes
+    in another way (a script, a lesson opened)."""
+    _, s, clock = app
+    note = s.ui_solver.messages["max_iter"]
+    _type(s, clock, s.ui_solver.max_iter, [9, 99, 999, 9999])
+    _pause(s, clock)
+    assert note.visible and "kept 200 iterations" in note.content
+    s.change("tol_mm", 2.0)  # another setting: the budget in force is still 200
+    s.drain()
+    assert note.visible
+    with s.lock:  # as opening a lesson does: its settings come in, then the panel shows them
+        s.lesson.change("max_iter", 300)
+        s._sync_settings()
+    assert not note.visible and s.ui_solver.max_iter.value == 300
+    s.change("max_iter", 200)
+    s.change("tol_mm", 1.0)
+    s.drain()
+
+
 def test_the_server_does_not_write_a_field_being_typed_in(app):
     """A setting changed another way while a field is typed in (the compare switch re-shows
     every setting) leaves the typed text alone; the commit then decides."""
