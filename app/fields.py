@@ -5,9 +5,10 @@ What viser 1.1 sends while a person types (read in its client, ``components/Numb
 (and each box of a vector field) sends its value on every keystroke that leaves a finite number
 in it (``"0"``, then ``"0.5"``; ``""``, ``"-"`` or ``"1."`` send nothing new), at most one
 message per 50 ms, the newest kept. Nothing is sent when the field loses focus or on Enter.
-Inside a form (``gui.add_form``) Enter submits the form (a ``GuiFormSubmitMessage``); but
-that message shares the 50 ms throttle with the values, and a submit sent within 50 ms of the
-last keystroke replaces that keystroke's value, which is then never sent.
+Inside a form (``gui.add_form``) Enter submits the form (a ``GuiFormSubmitMessage``, seen in
+chromium); but by the client's code that message goes through the same 50 ms throttle as the
+values, which keeps only the newest message: a submit within 50 ms of the last keystroke would
+replace that keystroke's value, which would then never be sent (read, not observed).
 
 So the server decides when typing is over. Each typed field (or group of fields, such as the
 target's position and orientation) is a name in :class:`Commits`:
@@ -49,8 +50,10 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 PAUSE = 1.5
-"""Seconds without a keystroke after which a typed value is committed. People type a digit
-every 0.2-0.5 s; the page's messages arrive up to 50 ms later than the keys."""
+"""Seconds without a value from the page after which a typed value is committed: longer than
+the gap between keys at a person's pace. Measured here (keys sent 0.4 s apart by headless
+chromium on a shared 2-core machine): the values reached the server 0.4-0.6 s apart, and over
+1 s apart while the page was drawing its 3D view in software."""
 
 SUBMIT_DELAY_MS = 120
 """The page script submits a field's form this long after Enter or leaving it: longer than
