@@ -16,6 +16,7 @@ import viser
 
 from dqfabrik.options import Stage
 
+from .fields import HINT
 from .lesson import Settings, default_differences
 from .plot import AUX_CLASS, Y_SCALE
 from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS, STAGE_COLORS, STAGE_TITLES, css
@@ -78,6 +79,44 @@ def colour_key() -> str:
 PROJECTOR_CSS = "<style>html { font-size: 21px !important; }</style>"
 """Mantine sizes everything in rem: a larger root font scales the whole panel for a room."""
 
+CAPTION_ID = "dqf-caption"
+"""The DOM id of projector mode's caption (in its step panel)."""
+STEP_BAR = ("◀ Prev", "Play / Pause", "Next ▶")
+"""Projector mode's step bar, one row (:data:`app.projector.KEYS` press the same buttons)."""
+PROJECTOR_KEYS = "N or Page Down: next step, B or Page Up: back, P: play or pause"
+STEP_PANEL_WIDTH = 820
+"""Pixels: the step panel and the control panel (384 px, at the right) side by side fit in a
+window 1,280 px wide."""
+
+
+@dataclass
+class ProjectorControls:
+    panel: viser.PanelHandle
+    caption: viser.GuiHtmlHandle
+    bar: viser.GuiButtonGroupHandle
+
+
+def projector_panel(gui: viser.GuiApi) -> ProjectorControls:
+    """Projector mode's own window at the bottom left of the 3D view: the step's caption and a
+    step bar, shown while projector mode is on. It stays when the control panel is collapsed
+    (its own header minimises it)."""
+    panel = gui.add_panel(visible=False)
+    with panel.add_tab("Step", viser.Icon.PRESENTATION):
+        caption = gui.add_html("")
+        bar = gui.add_button_group("Steps", STEP_BAR, hint=f"Keys: {PROJECTOR_KEYS}")
+    panel.float(x=16, y=-16, width=STEP_PANEL_WIDTH)
+    return ProjectorControls(panel, caption, bar)
+
+
+def caption_html(text: str) -> str:
+    """The caption (plain text, lines split by newlines) as HTML under :data:`CAPTION_ID`,
+    with projector mode's larger text: the step window keeps it while the control panel is
+    collapsed (viser unmounts a collapsed panel's content, its style element too)."""
+    return (
+        f'{PROJECTOR_CSS}<div id="{CAPTION_ID}" style="white-space:pre-line;font-size:1.05em;'
+        f'line-height:1.4;padding:0 0.6em">{html.escape(text)}</div>'
+    )
+
 
 @dataclass
 class LessonControls:
@@ -111,8 +150,9 @@ def lesson_folder(gui: viser.GuiApi) -> LessonControls:
         projector = gui.add_checkbox(
             "Projector",
             False,
-            hint="Large text, and the step as a caption in the 3D view (the panel collapses "
-            "with the button at its top right)",
+            hint="Large text, and the step with a step bar in a window of its own at the bottom "
+            f"left (keys: {PROJECTOR_KEYS}); the control panel collapses with a click on its "
+            "header",
         )
         style = gui.add_html("")
     return LessonControls(instructions, key, status, beyond, projector, style)
@@ -261,19 +301,23 @@ class TargetControls:
     message: viser.GuiMarkdownHandle
     snap: viser.GuiButtonHandle
     presets: dict[str, viser.GuiButtonHandle]
+    form: viser.GuiFormHandle
 
 
 def target_folder(gui: viser.GuiApi) -> TargetControls:
-    """Typed target pose (kept in sync with the gizmo), snap and preset buttons."""
+    """Typed target pose (kept in sync with the gizmo), snap and preset buttons. The pose
+    fields sit in a form of their own: Enter or leaving them commits them (:mod:`app.fields`)."""
     with gui.add_folder("Target"):
-        position = gui.add_vector3("Position (m)", (0.0, 0.0, 0.0), step=0.001)
-        rpy = gui.add_vector3(
-            "Roll/pitch/yaw (°)", (0.0, 0.0, 0.0), step=0.1, hint="URDF convention: Rz Ry Rx"
-        )
-        message = gui.add_markdown("", visible=False)
+        with gui.add_form(None) as form:
+            position = gui.add_vector3("Position (m)", (0.0, 0.0, 0.0), step=0.001, hint=HINT)
+            rpy = gui.add_vector3(
+                "Roll/pitch/yaw (°)", (0.0, 0.0, 0.0), step=0.1,
+                hint=f"URDF convention: Rz Ry Rx. {HINT}",
+            )  # fmt: skip
+            message = gui.add_markdown("", visible=False)
         snap = gui.add_button("Snap to end effector", icon=viser.Icon.TARGET)
         presets = {key: gui.add_button(label) for key, label in PRESET_LABELS.items()}
-    return TargetControls(position, rpy, message, snap, presets)
+    return TargetControls(position, rpy, message, snap, presets, form)
 
 
 @dataclass
@@ -286,23 +330,30 @@ class SolverControls:
     orientation: viser.GuiCheckboxHandle
     ccd_order: viser.GuiDropdownHandle
     messages: dict[str, viser.GuiMarkdownHandle]
+    forms: dict[str, viser.GuiFormHandle]
 
 
 def solver_folder(gui: viser.GuiApi, settings: Settings) -> SolverControls:
-    """Start pose, tolerances, budget and the switches; a message line under each number."""
-    messages = {}
+    """Start pose, tolerances, budget and the switches; a message line under each number.
+    Each number sits in a form of its own with its message: Enter or leaving the field commits
+    it (:mod:`app.fields`)."""
+    messages, forms = {}, {}
     with gui.add_folder("Solver settings"):
         start = gui.add_dropdown(
             "Start from", tuple(START_LABELS.values()), initial_value=START_LABELS[settings.start]
         )
-        tol_mm = gui.add_number("Tolerance (mm)", settings.tol * 1e3, step=0.01)
-        messages["tol_mm"] = gui.add_markdown("", visible=False)
-        ori = gui.add_number(
-            "Orient. tol. (°)", round(math.degrees(settings.orientation_tol), 4), step=0.01
-        )
-        messages["orientation_tol_deg"] = gui.add_markdown("", visible=False)
-        max_iter = gui.add_number("Max iterations", settings.max_iter, step=1)
-        messages["max_iter"] = gui.add_markdown("", visible=False)
+        with gui.add_form(None) as forms["tol_mm"]:
+            tol_mm = gui.add_number("Tolerance (mm)", settings.tol * 1e3, step=0.01, hint=HINT)
+            messages["tol_mm"] = gui.add_markdown("", visible=False)
+        with gui.add_form(None) as forms["orientation_tol_deg"]:
+            ori = gui.add_number(
+                "Orient. tol. (°)", round(math.degrees(settings.orientation_tol), 4), step=0.01,
+                hint=HINT,
+            )  # fmt: skip
+            messages["orientation_tol_deg"] = gui.add_markdown("", visible=False)
+        with gui.add_form(None) as forms["max_iter"]:
+            max_iter = gui.add_number("Max iterations", settings.max_iter, step=1, hint=HINT)
+            messages["max_iter"] = gui.add_markdown("", visible=False)
         limits = gui.add_checkbox("Joint limits", settings.limits)
         orientation = gui.add_checkbox("Orientation control", settings.orientation)
         messages["orientation"] = gui.add_markdown("", visible=False)
@@ -315,7 +366,9 @@ def solver_folder(gui: viser.GuiApi, settings: Settings) -> SolverControls:
         differences = default_differences()
         if differences:
             gui.add_markdown(f"<small>{differences}</small>")
-    return SolverControls(start, tol_mm, ori, max_iter, limits, orientation, ccd_order, messages)
+    return SolverControls(
+        start, tol_mm, ori, max_iter, limits, orientation, ccd_order, messages, forms
+    )
 
 
 @dataclass

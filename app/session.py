@@ -20,6 +20,7 @@ import re
 import threading
 import time
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,11 +28,12 @@ import viser
 
 import dqfabrik
 from dqfabrik import dq
-from dqfabrik.options import Stage
+from dqfabrik.options import FIELDS, Stage
 
-from . import guard
+from . import guard, projector
 from . import gui as panel
 from .experiment_panel import ExperimentPanel
+from .fields import Commits, install_page_script
 from .lesson import (
     Display,
     Job,
@@ -69,6 +71,9 @@ CIRCLE_PAUSE = 0.15
 """Seconds between two circle points, so the demo can be watched."""
 COMPARE_GAP = 1.3
 """The compare arm stands this many robot sizes to the right of the main one."""
+TYPED = {"tol_mm": "tol", "orientation_tol_deg": "orientation_tol", "max_iter": "max_iter"}
+"""The settings a person types (panel name: option), committed by :mod:`app.fields` (Enter,
+leaving the field, a pause)."""
 
 
 @dataclass(frozen=True)
@@ -101,12 +106,11 @@ class _Scene:
     trails: TrailLayer
     gizmo: viser.TransformControlsHandle
     offset: np.ndarray
-    caption: viser.LabelHandle
 
     def remove(self) -> None:
         for layer in (self.main, self.other, self.reach, self.trails):
             layer.remove()
-        for node in (*self.env, self.gizmo, self.caption):
+        for node in (*self.env, self.gizmo):
             node.remove()
 
 
@@ -121,9 +125,12 @@ class Session:
         settings: Settings | None = None,
         *,
         threaded: bool = True,
+        clock: Callable[[], float] = time.monotonic,
     ) -> None:
         self.target = target
         self.threaded = threaded
+        # Typed values commit when the typing is over (app.fields), on ``clock``.
+        self.fields = Commits(clock=clock, threaded=threaded, name=f"dqfabrik-fields-{id(self):x}")
         self.specs = {s.label: s for s in specs}
         if initial.label not in self.specs:
             self.specs = {initial.label: initial, **self.specs}
@@ -145,13 +152,17 @@ class Session:
         # thread, and the callback must not take the server's value for a user's edit.
         self._writing: str | None = None
         self._settings = settings or Settings()
+        self._kept: dict[str, object] = {}  # the value each refusal message says is kept
 
         gui = target.gui
         # Every value the socket brings for this panel is checked against its widget (type,
         # options, range) before viser or a callback sees it; a bad one is dropped. Installed
         # before the first widget goes to the page, which may answer at once.
         guard.check_panel(gui)
+        install_page_script(gui)  # Enter or leaving a typed field commits it
+        projector.install(gui)  # projector mode's caption, step bar and keys
         self.ui_lesson = panel.lesson_folder(gui)
+        self.ui_projector = panel.projector_panel(gui)
         self.ui_steps = panel.step_folder(gui)
         self.ui_joints = panel.joints_folder(gui)
         self.ui_result = panel.result_folder(gui)
@@ -159,7 +170,9 @@ class Session:
         self.ui_target = panel.target_folder(gui)
         self.ui_solver = panel.solver_folder(gui, self._settings)
         self.ui_circle = panel.circle_folder(gui)
-        self.experiment = ExperimentPanel(target, lambda: self.lesson, self._set_target_from)
+        self.experiment = ExperimentPanel(
+            target, lambda: self.lesson, self._set_target_from, commits=self.fields
+        )
         self._builtin = builtin_lessons()
         self.ui_lessons = panel.lessons_folder(gui, list(self._builtin))
         self.worker = _worker(self, threaded)
@@ -212,8 +225,10 @@ class Session:
         return self._change(name, value)
 
     def drain(self) -> int:
-        """Run the pending jobs now, in this thread (a session built with ``threaded=False``);
-        returns how many ran."""
+        """Commit the typed values that are due (Enter, leaving the field, or a pause over by
+        the session's clock), then run the pending jobs now, in this thread (a session built
+        with ``threaded=False``); returns how many jobs ran."""
+        self.fields.run_due()
         return self.worker.run_pending()
 
     def wait_idle(self, timeout: float = 60.0) -> bool:
@@ -253,6 +268,7 @@ class Session:
         self._closed = True
         self._playing = False
         self._circle = None
+        self.fields.close()
         self.experiment.close()
         self.worker.close()
 
@@ -279,6 +295,10 @@ class Session:
         }
         for name, handle in fields.items():
             handle.on_update(self._on_field(name))
+        for name in TYPED:
+            self.fields.watch(
+                name, [fields[name]], lambda n=name: self._commit_setting(n), sv.forms[name]
+            )
         choices = {
             "method": (self.ui_setup.method, {METHOD_LABELS[m]: m for m in METHODS}),
             "start": (sv.start, _inverse(panel.START_LABELS)),
@@ -288,8 +308,9 @@ class Session:
         self._choices = {name: labels for name, (_, labels) in choices.items()}
         for name, (handle, labels) in choices.items():
             handle.on_update(self._on_choice(name, labels))
-        tg.position.on_update(self._on_pose_fields)
-        tg.rpy.on_update(self._on_pose_fields)
+        self.fields.watch(
+            "target", [tg.position, tg.rpy], self._commit_pose, tg.form, self._on_pose_fields
+        )
         tg.snap.on_click(self._on_snap)
         for key, button in tg.presets.items():
             button.on_click(self._on_preset(key))
@@ -302,6 +323,7 @@ class Session:
         self.ui_setup.robot.on_update(self._on_robot)
         self.ui_lesson.projector.on_update(lambda _e: self._on_projector())
         self.ui_lesson.beyond.on_click(lambda _e: self._change("beyond", True))
+        self.ui_projector.bar.on_click(self._on_step_bar)
         self.ui_circle.run.on_click(self._on_circle)
         self.ui_circle.clear.on_click(self._on_clear_trails)
         lessons = self.ui_lessons
@@ -319,9 +341,15 @@ class Session:
 
     def _on_field(self, name: str):
         def callback(event: viser.GuiEvent) -> None:
+            if name in TYPED and event.client is not None:
+                return  # typed in the page: committed when the typing is over (self.fields)
             self._change(name, event.target.value)
 
         return callback
+
+    def _commit_setting(self, name: str) -> None:
+        """A typed setting's value, committed (:mod:`app.fields`)."""
+        self._change(name, self._widgets[name].value)
 
     def _change(self, name: str, value: object) -> bool:
         with self.lock:
@@ -334,9 +362,8 @@ class Session:
             change = lesson.change(name, value)
             note = self.ui_solver.messages.get(name)
             if note is not None:
-                note.content = (
-                    "" if change.accepted else f"*{change.message}; kept the last value.*"
-                )
+                note.content = "" if change.accepted else _refusal(lesson, name, value, change)
+                self._kept[name] = display_value(lesson.settings, name)
                 note.visible = not change.accepted
             if not change.accepted and name in self._fields:
                 kept = display_value(lesson.settings, name)
@@ -357,6 +384,7 @@ class Session:
             if lesson is None or scene is None or event.target is not scene.gizmo:
                 return
             if event.phase == "start":
+                self.fields.cancel("target")  # the drag replaces a typed, uncommitted pose
                 lesson.gesture_start()
                 self._draw()
                 return
@@ -383,11 +411,20 @@ class Session:
                 self._draw()
 
     def _on_pose_fields(self, event: viser.GuiEvent) -> None:
+        """A value of the typed pose fields from the page: an edit (committed when the typing
+        is over, :meth:`_commit_pose`), unless it echoes what the server showed."""
         if event.client is None:
             return  # the server's own write
         value = tuple(float(v) for v in event.target.value)
-        if any(np.allclose(value, v, atol=1e-9) for v in self._shown):
+        if not self.fields.pending("target") and any(
+            np.allclose(value, v, atol=1e-9) for v in self._shown
+        ):
             return  # the page echoing a value the server showed, not an edit
+        self.fields.edited("target")
+
+    def _commit_pose(self) -> None:
+        """The typed pose, committed: the target moves there, or the message says why not and
+        the fields show the target in force."""
         tg = self.ui_target
         with self.lock:
             lesson = self.lesson
@@ -396,8 +433,9 @@ class Session:
             try:
                 pose = lesson.check_pose(rpy_to_wxyz(tg.rpy.value), tg.position.value)
             except (BadPose, ValueError) as exc:
-                tg.message.content = f"*Target refused: {exc}.*"
+                tg.message.content = f"*Target refused: {exc}; kept the target in force.*"
                 tg.message.visible = True
+                self._sync_fields(lesson.target)
                 return
             tg.message.visible = False
             if np.allclose(pose, lesson.target, atol=1e-5):
@@ -406,6 +444,7 @@ class Session:
         self.set_target(pose)
 
     def _on_snap(self, _event: object) -> None:
+        self.fields.flush()  # what was typed is in force before the button acts
         with self.lock:
             if self.lesson is None:
                 return
@@ -415,6 +454,7 @@ class Session:
 
     def _on_preset(self, key: str):
         def callback(_event: object) -> None:
+            self.fields.flush()
             lesson = self.lesson
             if lesson is not None:
                 self._circle = None
@@ -499,9 +539,19 @@ class Session:
     def _on_projector(self) -> None:
         on = bool(self.ui_lesson.projector.value)
         self.ui_lesson.style.content = panel.PROJECTOR_CSS if on else ""
-        self._redraw()
+        self.ui_projector.panel.visible = on
+        self._redraw()  # the caption comes with the step drawn
+
+    def _on_step_bar(self, event: viser.GuiEvent) -> None:
+        """Projector mode's step bar: the same as Prev, Play and Next."""
+        which = panel.STEP_BAR.index(event.target.value)
+        if which == 1:
+            self._set_playing(not self._playing)
+        else:
+            self._move_step(-1 if which == 0 else 1, stop=True)
 
     def _on_circle(self, _event: object) -> None:
+        self.fields.flush()
         if self._circle is not None:
             self._circle = None
             self.ui_circle.run.label = "Run circle"
@@ -512,6 +562,7 @@ class Session:
         self.worker.submit("circle", self._circle)
 
     def _on_save_lesson(self, event: viser.GuiEvent) -> None:
+        self.fields.flush()  # the file holds what the panel shows
         with self.lock:
             if self.lesson is None or self.robot is None or event.client is None:
                 return
@@ -619,17 +670,6 @@ class Session:
                 trails=TrailLayer(target, robot),
                 gizmo=gizmo,
                 offset=offset,
-                caption=target.scene.add_label(
-                    "/caption",
-                    "",
-                    # Above and left of the base, clear of the panel on the right.
-                    position=tuple(
-                        -0.6 * self._compare_offset(robot) / COMPARE_GAP
-                        + np.array([0.0, 0.0, 1.15 * robot.size])
-                    ),
-                    font_screen_scale=1.8,
-                    visible=False,
-                ),
             )
             self._sync_fields(lesson.target)
             self._sync_settings()
@@ -747,9 +787,8 @@ class Session:
             scene.other.label.visible = comparing
             scene.other.show_target(lesson.target if comparing else None)
             self.ui_steps.text.content = panel.step_html(d.text)
-            scene.caption.visible = bool(self.ui_lesson.projector.value)
-            if scene.caption.visible:
-                scene.caption.text = _caption(d)
+            if self.ui_lesson.projector.value:  # the caption in the step panel
+                self.ui_projector.caption.content = panel.caption_html(_caption(d))
             shown = d.q[methods[0]]
             self.ui_joints.bars.content = joint_bars_html(lesson.chain, shown)
             if not lesson.teaching:
@@ -867,6 +906,8 @@ class Session:
         self._sync_fields(pose)
 
     def _sync_fields(self, pose: np.ndarray) -> None:
+        if self.fields.pending("target"):
+            return  # being typed in: its commit decides what the fields show
         wxyz, pos = pose_parts(pose)
         position = tuple(float(v) for v in np.round(pos, 4))
         rpy = tuple(float(v) for v in np.round(wxyz_to_rpy(wxyz), 2))
@@ -882,13 +923,19 @@ class Session:
         self.experiment.lesson_changed()
         for name in self._fields:
             self._show_setting(name, display_value(settings, name))
+        for name, note in self.ui_solver.messages.items():
+            if note.visible and self._kept.get(name) != display_value(settings, name):
+                note.visible = False  # "kept ..." is no longer the value in force
         for name, labels in self._choices.items():
             label = next(k for k, v in labels.items() if v == getattr(settings, name))
             self._show_setting(name, label)
 
     def _show_setting(self, name: str, value: object) -> None:
         """Write ``value`` into setting ``name``'s widget; its callback (which fires at once,
-        in this thread) knows it is the server's write, not a user's edit."""
+        in this thread) knows it is the server's write, not a user's edit. A field being
+        typed in is not written: its commit decides what it shows."""
+        if self.fields.pending(name):
+            return
         self._write(name, self._widgets[name], value)
 
     def _write(self, name: str, handle: object, value: object) -> None:
@@ -958,6 +1005,25 @@ def _worker(session: Session, threaded: bool) -> LatestWorker:
     )
 
 
+def _refusal(lesson: Lesson, name: str, value: object, change) -> str:
+    """The message under setting ``name``'s field when ``value`` was refused: the value, why,
+    and the value in force."""
+    kept = display_value(lesson.settings, name)
+    if name in TYPED:
+        unit = FIELDS[TYPED[name]].unit
+        return f"*{_typed(value)}: {change.message}; kept {_typed(kept)} {unit}.*"
+    if isinstance(kept, bool):
+        return f"*{change.message}; kept {'on' if kept else 'off'}.*"
+    return f"*{change.message}; kept {kept}.*"
+
+
+def _typed(value: object) -> str:
+    """A typed number as the message under its field names it."""
+    if isinstance(value, float) and value == int(value) and abs(value) < 1e15:
+        return str(int(value))
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
 def _inverse(labels: dict[str, str]) -> dict[str, str]:
     """Panel label -> setting value."""
     return {label: key for key, label in labels.items()}
@@ -969,7 +1035,7 @@ def _plane_axes(normal: np.ndarray) -> tuple[bool, bool, bool]:
 
 
 def _caption(d: Display) -> str:
-    """The step in a few words, for the caption in the 3D view (projector mode)."""
+    """The step in a few words, for projector mode's caption."""
     if d.following or not d.views:
         return re.sub(r"\*+", "", d.text.split(".")[0])
     parts = []
