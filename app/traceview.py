@@ -359,7 +359,7 @@ class TraceView:
         name = f"**{self.joint_names[j]}** (joint {j + 1})"
         turn = f"{math.degrees(self.turn[k]):+.1f}°"
         what = {
-            "sweep": "to aim the end effector (cyan dot) at the target (magenta dot)",
+            "sweep": self._sweep_aim_text(k),
             "forward": "so that the link below it points at where the joint below used to be "
             "(cyan dot: where that point was carried, magenta: where it aims)",
             "backward": "so that the link above it points at where the forward stage put the "
@@ -368,6 +368,26 @@ class TraceView:
             "(cyan: a point of the tip frame, magenta: where the target frame puts it)",
         }.get(stage, "")
         return f"{name} turned {turn} about its own axis {what}."
+
+    def _sweep_aim_text(self, k: int) -> str:
+        """What a CCD joint's dots are, from the row's own points: the cyan dot is the tip (as
+        it was before the turn) or, when the tip lies on the joint's axis, the end of one of
+        the tip frame's axes; with orientation control the turn is a least-squares aim."""
+        tip_before = self.points[k - 1, -1] if k > 0 else self.points[k, -1]
+        on_tip = self.aim is not None and np.linalg.norm(self.aim[k, 0] - tip_before) < 1e-9
+        if not self.orientation:
+            return "to aim the end effector (cyan dot) at the target (magenta dot)"
+        if on_tip:
+            return (
+                "to carry the end effector's frame toward the target's, in least squares over "
+                "the tip and its three axis points (cyan dot: the tip; magenta: the target)"
+            )
+        return (
+            "to carry the end effector's frame toward the target's, in least squares over the "
+            "tip and its three axis points; the tip lies on this joint's axis, so the dots are "
+            "the end of one of the tip frame's axes (cyan) and where the target's frame puts it "
+            "(magenta)"
+        )
 
     def pass_text(self, k: int) -> str:
         """For a forward or backward row when an iteration has several passes: which pass, and

@@ -477,3 +477,26 @@ def test_plot_shows_joint_travel_per_iteration(puma, far_solve):
             travel[1 : res.iterations + 1], np.maximum(np.degrees(m.travel), plot.Y_RANGE[0])
         )
     assert np.isnan(travel[0])
+
+
+def test_a_ccd_joint_steps_sentence_names_what_its_dots_are():
+    """CCD, step by joint turn, with orientation (issue 15 item 4): the sentence says the cyan
+    dot is the tip only when it is; where the tip lies on the joint's axis (PUMA's joint_6)
+    it says the dots are a tip-frame axis point and where the target frame puts it."""
+    chain = dqfabrik.robots.load("puma560")
+    target = chain.fk(chain.default_q() + np.array([0.3, -0.4, 0.5, 0.2, 0.6, -0.3]))
+    res = dqfabrik.solve(chain, target, dqfabrik.PAPER, method="ccd", trace="joint")
+    view = TraceView.build(chain, res.trace, "ccd")
+    rows = np.flatnonzero(view.joint >= 0)
+    seen = set()
+    for k in rows[:60]:
+        text = view.joint_text(int(k))
+        at_tip = np.linalg.norm(view.aim[k, 0] - view.points[k - 1, -1]) < 1e-9
+        if at_tip:
+            assert "cyan dot: the tip;" in text
+        else:
+            assert "the tip lies on this joint's axis" in text and "(magenta)" in text
+        seen.add(bool(at_tip))
+        if view.joint[k] == 5:  # joint_6's axis passes through the tip (tool0)
+            assert not at_tip
+    assert seen == {True, False}
