@@ -23,7 +23,7 @@ from __future__ import annotations
 from ._compile import kernel
 from .algebra import fk, frame_points, points, translation
 from .joints import aim, turn_joint, turn_matrix, turn_rows, turn_vecs
-from .trace import SWEEP, joint_row, keep_aim, stage_row
+from .trace import JOINTS, SWEEP, joint_row, keep_aim, stage_row
 
 
 @kernel
@@ -58,7 +58,7 @@ def ccd_sweep(z, tgt, tb, st, ws, tc):
             rho = aim(o0, o1, o2, a0, a1, a2, have, want, 0, 1)
         else:
             rho = aim(o0, o1, o2, a0, a1, a2, have, want, 0, kk)
-        if tc.mode == 2:  # shown: the tip first
+        if tc.mode == JOINTS:  # shown: the tip first
             for k in range(kk):
                 ws.order[k] = k
             keep_aim(o0, o1, o2, a0, a1, a2, have, want, ws.order, kk, ws.aim)
@@ -68,7 +68,7 @@ def ccd_sweep(z, tgt, tb, st, ws, tc):
         if st.base_first:  # the joints still to come ride along
             turn_rows(m, o0, o1, o2, pts, 5 + j, 4 + n)
             turn_vecs(m, axes_b, j + 1, n)
-        if tc.mode == 2:
+        if tc.mode == JOINTS:
             fk(z, tb.axes, tb.offsets, ws.frames)
             joint_row(tc, SWEEP, ws.frames, ws.ident, True, z, j, turn, ws.aim)
     fk(z, tb.axes, tb.offsets, ws.frames)

@@ -55,7 +55,9 @@ from .trace import (
     BACKWARD_POSE,
     FORWARD,
     FORWARD_POSE,
+    JOINTS,
     ORIENTATION,
+    STAGES,
     joint_row,
     keep_aim,
     stage_row,
@@ -102,7 +104,7 @@ def forward_stage(z, tgt, joints, folded, tb, st, ws, tc):
         v = qrotate(w, x, y, z_, axes_b[j, 0], axes_b[j, 1], axes_b[j, 2])
         axes_b[j, 0], axes_b[j, 1], axes_b[j, 2] = v[0], v[1], v[2]
     dqmul(move, tip, ws.tmp)  # the hanging chain's tip, fixed for the stage
-    if tc.mode == 2:  # the chain put on the target (eq. 21), before any joint turns
+    if tc.mode == JOINTS:  # the chain put on the target (eq. 21), before any joint turns
         hanging(z, tb, ws)
         joint_row(tc, stage, ws.rowf, ws.base, False, z, -1, complex(1.0, 0.0), ws.aim)
     for idx in range(joints[0], 0, -1):
@@ -112,7 +114,7 @@ def forward_stage(z, tgt, joints, folded, tb, st, ws, tc):
         # Eq. (22)-(24): the turn about joint j's axis that puts the part above it (the base
         # frame's points and joint origins 0..j-1) back where it was.
         rho = aim_turn(o0, o1, o2, a0, a1, a2, pts, old, 0, 4 + j)
-        if tc.mode == 2:  # shown: the upper neighbour first, on toward the base frame
+        if tc.mode == JOINTS:  # shown: the upper neighbour first, on toward the base frame
             count = 0
             for r in range(3 + j, 3, -1):
                 ws.order[count] = r
@@ -130,11 +132,11 @@ def forward_stage(z, tgt, joints, folded, tb, st, ws, tc):
         turn_matrix(a0, a1, a2, turn, m)
         turn_rows(m, o0, o1, o2, pts, 0, 4 + j)
         turn_vecs(m, axes_b, 0, j)
-        if tc.mode == 2:
+        if tc.mode == JOINTS:
             hanging(z, tb, ws)
             joint_row(tc, stage, ws.rowf, ws.base, False, z, j, cmul(new, cconj(old_zj)), ws.aim)
     copy_rows(pts, ws.goal)
-    if tc.mode == 1:
+    if tc.mode == STAGES:
         hanging(z, tb, ws)
         stage_row(tc, stage, ws.rowf, ws.base, False, z)
 
@@ -164,7 +166,7 @@ def backward_stage(z, joints, folded, tb, st, ws, tc):
     fk(z, tb.axes, tb.offsets, ws.frames)
     points(ws.frames, tb.axes, st.scale, pts, axes_b, m)
     end = 8 + n if folded else 5 + n  # the tip's frame points only when the frame counts
-    if tc.mode == 2:
+    if tc.mode == JOINTS:
         joint_row(tc, stage, ws.frames, ws.ident, True, z, -1, complex(1.0, 0.0), ws.aim)
     for idx in range(1, joints[0] + 1):
         j = joints[idx]
@@ -173,7 +175,7 @@ def backward_stage(z, joints, folded, tb, st, ws, tc):
         # Eq. (22)-(24) again, toward the goal: the part below joint j (origins j+1.., the
         # tip and, with the frame, its axis points).
         rho = aim_turn(o0, o1, o2, a0, a1, a2, pts, goal, 5 + j, end)
-        if tc.mode == 2:  # shown: the lower neighbour first
+        if tc.mode == JOINTS:  # shown: the lower neighbour first
             count = 0
             for r in range(5 + j, end):
                 ws.order[count] = r
@@ -183,7 +185,7 @@ def backward_stage(z, joints, folded, tb, st, ws, tc):
         turn_matrix(a0, a1, a2, turn, m)
         turn_rows(m, o0, o1, o2, pts, 5 + j, end)  # eq. (30)-(31)
         turn_vecs(m, axes_b, j + 1, n)
-        if tc.mode == 2:
+        if tc.mode == JOINTS:
             fk(z, tb.axes, tb.offsets, ws.frames)
             joint_row(tc, stage, ws.frames, ws.ident, True, z, j, turn, ws.aim)
     fk(z, tb.axes, tb.offsets, ws.frames)
@@ -216,13 +218,13 @@ def orientation_stage(z, tgt, tb, st, ws, tc):
         j = tb.wrist[idx]
         a0, a1, a2 = axes_b[j, 0], axes_b[j, 1], axes_b[j, 2]
         rho = aim_turn(0.0, 0.0, 0.0, a0, a1, a2, have, want, 0, 3)  # eq. (24), (38)
-        if tc.mode == 2:
+        if tc.mode == JOINTS:
             wrist_aim(t0, t1, t2, a0, a1, a2, ws)
         turn = turn_joint(z, j, rho, tb.lim)  # eq. (37)
         turn_matrix(a0, a1, a2, turn, m)
         turn_vecs(m, have, 0, 3)
         turn_vecs(m, axes_b, j + 1, n)
-        if tc.mode == 2:
+        if tc.mode == JOINTS:
             fk(z, tb.axes, tb.offsets, ws.frames)
             t0, t1, t2 = translation(ws.frames[n])
             joint_row(tc, ORIENTATION, ws.frames, ws.ident, True, z, j, turn, ws.aim)
