@@ -108,9 +108,9 @@ def warmup(block: bool = True) -> bool:
 def _entry(name: str, compiled: bool | None):
     """The entry point ``name`` to call, and whether it is the compiled one (see
     :func:`solve_one`'s ``compiled``)."""
+    if _state == "ready" and _ENABLED and compiled is not False:
+        return _entries[name], True
     if compiled is None:
-        if _state == "ready" and _ENABLED:
-            return _entries[name], True
         if _state == "idle":
             _start()
         use = False
@@ -196,18 +196,20 @@ def _solve_many(fn, use, tb, st, raw, q0, seed):
     errs = np.empty((n_targets, 2))
     status = np.zeros(n_targets, dtype=np.int64)
     tr = _NO_TRACE.get(n) or _NO_TRACE.setdefault(n, trace_arrays(0, n))
-    args = (tb, st, raw, q0, np.uint64(seed), tr, q, limited, stats, errs, status)
     if not use:
+        args = (tb, st, raw, q0, np.uint64(seed), tr, q, limited, stats, errs, status, 1)
         with np.errstate(all="ignore"):
             fn(*args)
         return status, q, limited, stats, errs, use
     import numba
 
-    # Threads only where each gets a few chunks of work: a thread with none still holds up
-    # the batch at the end of the parallel loop until the OS schedules it.
+    # Threads only where each gets some work (a thread with none still holds up the batch
+    # at the end of the parallel loop until the OS schedules it); a few runs per thread.
     before = numba.get_num_threads()
-    chunks = -(-n_targets // driver.CHUNK)
-    numba.set_num_threads(max(1, min(before, chunks // 4)))
+    threads = max(1, min(before, n_targets // 64))
+    parts = min(n_targets, 4 * threads) if n_targets else 1
+    args = (tb, st, raw, q0, np.uint64(seed), tr, q, limited, stats, errs, status, parts)
+    numba.set_num_threads(threads)
     try:
         _call(fn, args)
     finally:

@@ -25,15 +25,24 @@ prange = range
 _KERNELS: list[Callable] = []
 
 
-def kernel(func: Callable | None = None, *, entry: bool = False, parallel: bool = False):
+def kernel(
+    func: Callable | None = None,
+    *,
+    entry: bool = False,
+    parallel: bool = False,
+    inline: bool = False,
+    alloc: bool = False,
+):
     """Mark ``func`` as part of the kernel (it stays a plain Python function).
 
     ``entry``: called from outside the kernel (:func:`build` returns it); ``parallel``: has a
-    ``prange`` loop.
+    ``prange`` loop; ``inline``: compiled into each caller; ``alloc``: makes arrays (see
+    :func:`_dispatcher`).
     """
 
     def mark(f: Callable) -> Callable:
-        f._kernel = {"entry": entry, "parallel": parallel}  # type: ignore[attr-defined]
+        flags = dict(entry=entry, parallel=parallel, inline=inline, alloc=alloc or entry)
+        f._kernel = flags  # type: ignore[attr-defined]
         _KERNELS.append(f)
         return f
 
@@ -76,7 +85,8 @@ def build() -> dict[str, Callable]:
             g["prange"] = numba.prange
         twin = types.FunctionType(f.__code__, g, f.__name__, f.__defaults__, f.__closure__)
         twin.__qualname__, twin.__module__, twin.__doc__ = f.__qualname__, f.__module__, f.__doc__
-        compiled[id(f)] = _dispatcher(twin, f._kernel["parallel"])
+        flags = {k: f._kernel[k] for k in ("parallel", "inline", "alloc")}
+        compiled[id(f)] = _dispatcher(twin, **flags)
         if not stamp_ok:
             _flush(compiled[id(f)])
     # Every name that refers to a kernel function now refers to its compiled twin.
@@ -88,12 +98,24 @@ def build() -> dict[str, Callable]:
     return {f.__name__: compiled[id(f)] for f in _KERNELS if f._kernel["entry"]}
 
 
-def _dispatcher(func: Callable, parallel: bool):
-    """numba's dispatcher of ``func``, compiling one version for literal and plain arguments.
+def _dispatcher(func: Callable, parallel: bool, inline: bool, alloc: bool):
+    """numba's dispatcher of ``func``, compiled as the kernel needs it.
 
-    numba types a constant argument (``aim(..., 0, 4 + j)``, a stage code) as a literal and
-    compiles the callee once per literal value; with ~50 small functions that doubled the
-    cold compile. Calls from compiled code here type their arguments without literals.
+    * **One version for literal and plain arguments.** numba types a constant argument
+      (``aim(..., 0, 4 + j)``, a stage code) as a literal and compiles the callee once per
+      literal value; with ~50 small functions that doubled the cold compile. Calls from
+      compiled code here type their arguments without literals.
+    * **No reference counting where no array is made** (``_nrt=False`` unless ``alloc``).
+      numba's runtime counts the references to an array with an atomic operation whenever
+      compiled code reads it out of a tuple or passes it on, and the stages read the chain's
+      tables and the scratch arrays out of named tuples (:mod:`.layout`) at every call:
+      measured on ur5, those counts were a quarter of the compiled time, and a batch solved
+      42,000 position targets a second on one core with them, 98,000 without.
+      Only the entry points and :func:`~.driver.scratch` make arrays; every array the other
+      functions see is owned by an entry point for the whole call, and none outlives it.
+    * **The stages compiled into their caller** (``inline``, numba's ``inline="always"``):
+      the functions that take the named tuples, so that a tuple is not copied (nor, before
+      the above, counted) at each call: 29,000 a second before, 42,000 after.
     """
     import numba
     from numba.core import types
@@ -105,6 +127,10 @@ def _dispatcher(func: Callable, parallel: bool):
 
     options = dict(nopython=True, nogil=True, error_model="numpy", boundscheck=False,
                    parallel=parallel)  # fmt: skip
+    if inline:
+        options["inline"] = "always"
+    if not alloc:
+        options["_nrt"] = False
     try:
         d = Dispatcher(py_func=func, targetoptions=options)
         d.enable_caching()

@@ -26,12 +26,12 @@ from .joints import aim, turn_joint, turn_matrix, turn_rows, turn_vecs
 from .trace import JOINTS, SWEEP, joint_row, keep_aim, stage_row
 
 
-@kernel
+@kernel(inline=True)
 def ccd_sweep(z, tgt, tb, st, ws, tc):
-    """One CCD sweep on the joint pairs ``z (dof,)``; leaves the new frames in ``ws.frames``."""
+    """One CCD sweep on the joint pairs ``z (dof,)``, from their frames in ``ws.frames`` (the
+    driver keeps them current); leaves the new frames there."""
     n = z.shape[0]
     pts, axes_b, have, want, m = ws.pts, ws.axes_b, ws.have, ws.want, ws.m
-    fk(z, tb.axes, tb.offsets, ws.frames)
     points(ws.frames, tb.axes, st.scale, pts, axes_b, m)
     if st.orientation:  # the tip's frame points and the target's
         frame_points(ws.frames[n], st.scale, have, 0, m)

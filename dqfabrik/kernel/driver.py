@@ -43,7 +43,7 @@ FABRIK, CCD, DLS, PSEUDO_INVERSE, JACOBIAN_TRANSPOSE = 0, 1, 2, 3, 4
 """Method codes (:class:`dqfabrik.options.Method` in order)."""
 
 
-@kernel
+@kernel(alloc=True)
 def scratch(n):
     """The arrays one solve of an ``n``-joint chain works in."""
     ident = np.zeros(8)
@@ -57,11 +57,11 @@ def scratch(n):
         np.empty((6, n)), np.empty((6, n)), np.empty(6), np.empty((6 + n, n)), np.empty(6 + n),
         np.empty(n), np.empty(n, dtype=np.complex128), np.empty(n, dtype=np.complex128),
         np.empty(n, dtype=np.complex128), np.zeros(n, dtype=np.bool_),
-        np.zeros(n + 8, dtype=np.int64),
+        np.zeros(n + 8, dtype=np.int64), np.empty(8), np.zeros(3, dtype=np.int64),
     )  # fmt: skip
 
 
-@kernel
+@kernel(inline=True)
 def score_of(frames, tgt, st):
     """The larger of the position and orientation errors in tolerances (1: converged)."""
     n = frames.shape[0] - 1
@@ -84,12 +84,14 @@ def solve_core(tb, st, raw, q0, seed, tr, qout, limout, stats, errs, ws):
     """
     n = tb.axes.shape[0]
     z, best_z, frames = ws.z, ws.best_z, ws.frames
-    tgt = np.empty(8)
+    tgt = ws.tgt
     status = parse_target(raw, tgt, ws.m)  # the target as a unit DQ, or why not
     if status != OK:
         return status
     has_ori = 1.0 if raw.shape[0] != 3 else 0.0
-    tc = TraceCtx(tr, st.trace, np.zeros(3, dtype=np.int64), q0, tgt, has_ori, tb.lim)
+    rows = ws.rows
+    rows[0] = rows[1] = rows[2] = 0
+    tc = TraceCtx(tr, st.trace, rows, q0, tgt, has_ori, tb.lim)
     key = target_key(seed, raw)
 
     # The start: q0's pairs, inside the limits.
@@ -115,24 +117,20 @@ def solve_core(tb, st, raw, q0, seed, tr, qout, limout, stats, errs, ws):
     while not done and iters < st.max_iter:
         tc.rows[1] = iters + 1
         tc.rows[2] = attempts - 1
-        if refining:
+        if refining or st.method == DLS:  # one damped least-squares step
             lam = refine_step(z, tgt, lam, tb, st, ws)
-            step_row(tc, REFINE, frames, ws.ident, z)
+            step_row(tc, REFINE if refining else STEP, frames, ws.ident, z)
             set_damping(tc, lam)
         elif st.method == FABRIK:
             fabrik_iteration(z, tgt, tb, st, ws, tc)
         elif st.method == CCD:
             ccd_sweep(z, tgt, tb, st, ws, tc)
-        else:  # the Jacobian methods
-            if st.method == DLS:
-                lam = refine_step(z, tgt, lam, tb, st, ws)
-            elif st.method == PSEUDO_INVERSE:
+        else:  # the other Jacobian methods
+            if st.method == PSEUDO_INVERSE:
                 pseudo_inverse_step(z, tgt, tb, st, ws)
             else:
                 transpose_step(z, tgt, tb, st, ws)
             step_row(tc, STEP, frames, ws.ident, z)
-            if st.method == DLS:
-                set_damping(tc, lam)
         iters += 1
 
         # Post-iteration (lines 1.53-1.56): the error, the answer so far, stalls, refine.
@@ -202,20 +200,25 @@ def solve_one(tb, st, raw, q0, seed, tr, qout, limout, stats, errs):
     return solve_core(tb, st, raw, q0, seed, tr, qout, limout, stats, errs, scratch(q0.shape[0]))
 
 
-CHUNK = 16
-"""Targets per parallel work item of :func:`solve_many` (one scratch each)."""
-
-
 @kernel(entry=True, parallel=True)
-def solve_many(tb, st, raw, q0, seed, tr, qout, limout, stats, errs, status):
-    """Every target (``solve_batch``), in parallel chunks of ``CHUNK`` targets when compiled;
-    ``status (N,)`` gets each target's status. ``tr``: an empty trace (none is kept)."""
+def solve_many(tb, st, raw, q0, seed, tr, qout, limout, stats, errs, status, parts):
+    """Every target (``solve_batch``), in ``parts`` runs of consecutive targets (in parallel
+    when compiled: numba gives each thread a few runs); ``status (N,)`` gets each target's
+    status. ``tr``: an empty trace (none is kept)."""
     n_targets = raw.shape[0]
-    n = q0.shape[1]
-    n_chunks = (n_targets + CHUNK - 1) // CHUNK
-    for c in prange(n_chunks):
-        ws = scratch(n)
-        for i in range(c * CHUNK, min((c + 1) * CHUNK, n_targets)):
-            status[i] = solve_core(
-                tb, st, raw[i], q0[i], seed, tr, qout[i], limout[i], stats[i], errs[i], ws
-            )
+    size = (n_targets + parts - 1) // parts
+    for c in prange(parts):
+        solve_run(tb, st, raw, q0, seed, tr, qout, limout, stats, errs, status,
+                  scratch(q0.shape[1]), c * size, min((c + 1) * size, n_targets))  # fmt: skip
+
+
+@kernel
+def solve_run(tb, st, raw, q0, seed, tr, qout, limout, stats, errs, status, ws, lo, hi):
+    """Targets ``lo..hi`` one after the other, in one scratch ``ws``. A function of its own,
+    compiled without reference counting (see :mod:`._compile`): the rows it hands
+    :func:`solve_core` are views of arrays every thread shares, and counting references to
+    them from two threads at once made the cores wait for each other."""
+    for i in range(lo, hi):
+        status[i] = solve_core(
+            tb, st, raw[i], q0[i], seed, tr, qout[i], limout[i], stats[i], errs[i], ws
+        )

@@ -64,11 +64,11 @@ from .trace import (
 )
 
 
-@kernel
+@kernel(inline=True)
 def fabrik_iteration(z, tgt, tb, st, ws, tc):
-    """One DQ-FABRIK iteration on the joint pairs ``z (dof,)`` toward the unit DQ ``tgt``;
-    leaves the new frames in ``ws.frames``."""
-    fk(z, tb.axes, tb.offsets, ws.frames)
+    """One DQ-FABRIK iteration on the joint pairs ``z (dof,)`` toward the unit DQ ``tgt``,
+    from their frames in ``ws.frames`` (eq. 17, which the driver keeps current); leaves the
+    new frames there."""
     folded = st.orientation and st.fold
     for p in range(tb.passes.shape[0]):
         forward_stage(z, tgt, tb.passes[p], folded, tb, st, ws, tc)
@@ -77,7 +77,7 @@ def fabrik_iteration(z, tgt, tb, st, ws, tc):
         orientation_stage(z, tgt, tb, st, ws, tc)
 
 
-@kernel
+@kernel(inline=True)
 def forward_stage(z, tgt, joints, folded, tb, st, ws, tc):
     """Stage 1 over ``joints`` (count, then the joints; run last to first), from the frames in
     ``ws.frames``. Leaves in ``ws.goal`` the points of the chain hanging from the target (the
@@ -141,7 +141,7 @@ def forward_stage(z, tgt, joints, folded, tb, st, ws, tc):
         stage_row(tc, stage, ws.rowf, ws.base, False, z)
 
 
-@kernel
+@kernel(inline=True)
 def hanging(z, tb, ws):
     """``ws.rowf``: the frames of the chain of rotations ``z`` hanging from the tip pose
     ``ws.tmp`` (the forward stage's chain, for the trace); ``ws.base``: where its base is."""
@@ -155,7 +155,7 @@ def hanging(z, tb, ws):
         dqmul(ws.base, ws.shape[r], ws.rowf[r])
 
 
-@kernel
+@kernel(inline=True)
 def backward_stage(z, joints, folded, tb, st, ws, tc):
     """Stage 2 over ``joints`` (first to last) toward the points ``ws.goal``; leaves the new
     frames in ``ws.frames``."""
@@ -192,7 +192,7 @@ def backward_stage(z, joints, folded, tb, st, ws, tc):
     stage_row(tc, stage, ws.frames, ws.ident, True, z)
 
 
-@kernel
+@kernel(inline=True)
 def orientation_stage(z, tgt, tb, st, ws, tc):
     """Algorithm 2 on the wrist joints: swing and twist the end effector toward the target's
     orientation, each joint about its own axis; leaves the new frames in ``ws.frames``.

@@ -46,7 +46,7 @@ Scratch = namedtuple(
         "frames", "shape", "rowf", "trial_frames", "base", "ident", "tmp", "conj", "m",
         "old", "pts", "goal", "axes_b", "have", "want", "wpts", "vsrc", "vdst", "aim",
         "jac", "jac2", "res", "lin_a", "lin_y", "step", "z", "trial", "best_z", "blocked",
-        "order",
+        "order", "tgt", "rows",
     ],
 )  # fmt: skip
 Scratch.__doc__ = """The arrays one solve works in (made once per solve or per batch chunk)."""

@@ -24,7 +24,7 @@ from .algebra import copy_rows, cross, fk, points, pose_errors, qmul, translatio
 from .joints import clamp, cmul, limit_side
 
 
-@kernel
+@kernel(inline=True)
 def refine_step(z, tgt, lam, tb, st, ws):
     """One damped least-squares step on ``z (dof,)`` with damping ``lam`` (m); returns the
     next damping. Leaves the frames in ``ws.frames``. This is the ``refine`` stage and the
@@ -50,7 +50,7 @@ def refine_step(z, tgt, lam, tb, st, ws):
     return min(max(lam, max(st.min_damping, st.residual_damping * math.sqrt(cost))), 1e3)
 
 
-@kernel
+@kernel(inline=True)
 def pseudo_inverse_step(z, tgt, tb, st, ws):
     """One step of the pseudo-inverse (Newton-Raphson) method: ``J^+ r``, always taken.
 
@@ -65,7 +65,7 @@ def pseudo_inverse_step(z, tgt, tb, st, ws):
     accept(z, ws)
 
 
-@kernel
+@kernel(inline=True)
 def transpose_step(z, tgt, tb, st, ws):
     """One step of the Jacobian-transpose method: ``alpha J^T r``, always taken, with the step
     length ``alpha = (r . J J^T r) / |J J^T r|^2`` that minimises the linearised error along
@@ -97,16 +97,15 @@ PINV_DAMPING = 1e-6
 """m: the pseudo-inverse method's damping, negligible beside any link length."""
 
 
-@kernel
+@kernel(inline=True)
 def jacobian(z, tgt, tb, st, ws):
     """The tip's geometric Jacobian ``ws.jac (6, dof)`` (linear ``a x (tip - o)``; angular
     ``a`` times ``scale``) and pose residual ``ws.res`` (position error; rotation vector of
-    tip -> target, approximately, times ``scale``) in the base frame, with the frames in
-    ``ws.frames``. Returns the weighted cost and how many rows count (6 with orientation,
-    else 3)."""
+    tip -> target, approximately, times ``scale``) in the base frame, from the frames of
+    ``z`` in ``ws.frames`` (the driver keeps them current). Returns the weighted cost and how
+    many rows count (6 with orientation, else 3)."""
     n = z.shape[0]
     jac, res, m = ws.jac, ws.res, ws.m
-    fk(z, tb.axes, tb.offsets, ws.frames)
     cost = weighted_cost(ws.frames, tgt, st.scale, st.orientation)
     points(ws.frames, tb.axes, st.scale, ws.pts, ws.axes_b, m)
     tip0, tip1, tip2 = ws.pts[4 + n, 0], ws.pts[4 + n, 1], ws.pts[4 + n, 2]
@@ -127,7 +126,7 @@ def jacobian(z, tgt, tb, st, ws):
     return cost, 6 if st.orientation else 3
 
 
-@kernel
+@kernel(inline=True)
 def least_squares_step(z, lam, rows, tb, ws):
     """``ws.step``: the damped least-squares step for ``ws.jac``, ``ws.res``; joints on a
     limit that it would push further are held and the step solved again without them."""
@@ -148,7 +147,7 @@ def least_squares_step(z, lam, rows, tb, ws):
                 step[j] = 0.0
 
 
-@kernel
+@kernel(inline=True)
 def trial_pose(z, tb, ws):
     """``ws.trial``: ``z`` turned by ``ws.step`` (rad, each capped at 0.5), clamped to the
     limits; ``ws.trial_frames`` its frames. A turn of ``dq`` is the unit pair
@@ -161,7 +160,7 @@ def trial_pose(z, tb, ws):
     fk(ws.trial, tb.axes, tb.offsets, ws.trial_frames)
 
 
-@kernel
+@kernel(inline=True)
 def accept(z, ws):
     """Take the trial: ``z`` and ``ws.frames`` become ``ws.trial`` and its frames."""
     for j in range(z.shape[0]):

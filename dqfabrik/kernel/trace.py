@@ -25,7 +25,7 @@ START, FORWARD, BACKWARD, ORIENTATION, FORWARD_POSE, BACKWARD_POSE, SWEEP, REFIN
 )
 
 
-@kernel
+@kernel(inline=True)
 def stage_row(tc, stage, frames, base, config, z):
     """A row after a stage (``trace=True``); ``config`` False for a chain that is no
     configuration (a FABRIK forward stage's, whose base has left its place: its joint angles
@@ -34,7 +34,7 @@ def stage_row(tc, stage, frames, base, config, z):
         write_row(tc, stage, frames, base, config, z, -1, complex(1.0, 0.0), tc.tr[6][0])
 
 
-@kernel
+@kernel(inline=True)
 def joint_row(tc, stage, frames, base, config, z, joint, turn, aim):
     """A row after one joint's turn (``trace="joint"``): ``joint`` (-1 for a step that is no
     single joint's turn), its turn as a pair, and ``aim (2, 3)``: the point it turned and
@@ -43,7 +43,7 @@ def joint_row(tc, stage, frames, base, config, z, joint, turn, aim):
         write_row(tc, stage, frames, base, config, z, joint, turn, aim)
 
 
-@kernel
+@kernel(inline=True)
 def step_row(tc, stage, frames, base, z):
     """A row that both trace modes keep: the start, a refine step, a restart."""
     if tc.mode != NO_TRACE:
@@ -81,7 +81,7 @@ def write_row(tc, stage, frames, base, config, z, joint, turn, aim):
     tc.rows[0] = nrow + 1
 
 
-@kernel
+@kernel(inline=True)
 def set_damping(tc, lam):
     """The damping (m) of the step the last row records (refine and ``"dls"``)."""
     if tc.mode != NO_TRACE and tc.rows[0] > 0:
