@@ -351,7 +351,7 @@ class ExperimentPanel:
             self.status.content = "*No browser tab to send the CSV to.*"
             return
         name = f"experiment_{exp.robot}_{exp.kind}_{len(exp)}.csv"
-        client.send_file_download(name, csv_bytes(exp))
+        client.send_file_download(name, csv_bytes(exp), save_immediately=True)
 
     def _on_scene_click(self, event: viser.SceneClickEvent) -> None:
         exp = self.experiment

@@ -655,6 +655,9 @@ class Session:
                 "/target",
                 scale=0.22 * robot.size,
                 line_width=3.0,
+                # Drawn over the meshes: a tip between a gripper's fingers (the panda's hand)
+                # would otherwise hide the gizmo inside the hand.
+                depth_test=False,
                 wxyz=wxyz,
                 position=pos,
                 active_axes=(True, True, True) if planar is None else _plane_axes(planar),

@@ -126,15 +126,20 @@ def test_bad_n_is_refused_and_the_old_value_stays(app):
 
 
 def test_download_sends_the_csv_or_says_why_not(app, tmp_path):
-    """Download CSV sends the bench's CSV to the clicking tab; without a tab, a message."""
+    """Download CSV sends the bench's CSV to the clicking tab, saved at once (not through a
+    notification's link); without a tab, a message."""
     from dqfabrik.bench.experiment import read_csv
 
     _, s = app
     p = s.experiment
     sent = {}
-    client = SimpleNamespace(send_file_download=lambda name, data: sent.update({name: data}))
-    p._on_download(SimpleNamespace(client=client))
-    ((name, data),) = sent.items()
+
+    def send(name, data, save_immediately=False):
+        sent[name] = (data, save_immediately)
+
+    p._on_download(SimpleNamespace(client=SimpleNamespace(send_file_download=send)))
+    ((name, (data, at_once)),) = sent.items()
+    assert at_once
     assert name.endswith(".csv") and "scara" in name
     (tmp_path / name).write_bytes(data)
     back = read_csv(tmp_path / name)

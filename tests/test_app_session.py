@@ -459,3 +459,10 @@ def test_custom_mesh_urdf_session(tmp_path: Path):
     finally:
         s.close()
         server.stop()
+
+
+def test_the_gizmo_is_drawn_over_the_meshes(app):
+    """The target gizmo is never hidden inside the arm's meshes (a gripper's tip lies between
+    its fingers, inside the hand): it is drawn without the depth test."""
+    _, s = app
+    assert s.gizmo.depth_test is False

@@ -231,3 +231,53 @@ def test_a_drag_that_fails_is_explained(browser, served):  # noqa: F811
         assert fresh.readout().get("converged") == ["yes"]
     finally:
         fresh.page.close()
+
+
+def test_a_ccd_joint_step_says_what_its_dots_are(tab: Tab):
+    """PUMA, CCD, step by joint turn (chosen in the page), the Mid target: Next walks the
+    sweep's joint turns; at joint_6, whose axis passes through the tip, the sentence says the
+    dots are a point of the tip frame and where the target frame puts it, and the dots drawn
+    are that row's points (issue 15 item 4: the magenta dot was called the target)."""
+    from tests.test_browser import _last_seq, _rerun_drawn
+
+    page, s = tab.page, tab.session
+    _click_preset(tab, "mid", "Mid")
+    page.locator(f"[id='{s.ui_setup.method._impl.uuid}']").click()
+    page.get_by_role("option", name="CCD").click()
+    _until(lambda: s.lesson.settings.method == "ccd" and s.wait_idle(0.05), 60, "CCD")
+    page.locator(f"[id='{s.ui_steps.granularity._impl.uuid}']").click()
+    before = _last_seq(s)
+    page.get_by_role("option", name="joint turn").click()
+    _rerun_drawn(s, before, lambda: s.lesson.settings.granularity == "joint", "re-run", 60)
+    view = s.lesson.views["ccd"]
+    page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]").press("Home")
+    _until(lambda: s.lesson.step == 0, 10, "step 0")
+    joint_6 = s.robot.chain.joint_names.index("joint_6")
+    for i in range(1, 2 * s.robot.chain.dof + 1):
+        page.get_by_role("button", name="Next").click()
+        _until(lambda i=i: s.lesson.step == i and f"Step {i}/" in tab.step_text(), 10, "step")
+        k = s.lesson.rows()["ccd"]
+        if view.joint[k] == joint_6:
+            break
+    else:
+        pytest.fail("no joint_6 turn in the first two sweeps")
+    text = tab.step_text()
+    assert "joint_6" in text and "the tip lies on this joint's axis" in text
+    assert "the target (magenta" not in text
+    aim = s._scene.main.step.aim_points
+    assert aim.visible
+    np.testing.assert_allclose(aim.points, view.aim[k], atol=1e-5)
+    tab.shot("ccd_joint_6_step")
+    page.locator(f"[id='{s.ui_steps.granularity._impl.uuid}']").click()
+    page.get_by_role("option", name="stage").click()
+    page.locator(f"[id='{s.ui_setup.method._impl.uuid}']").click()
+    page.get_by_role("option", name="FABRIK").click()
+    _until(
+        lambda: (
+            s.lesson.settings.method == "fabrik"
+            and s.lesson.settings.granularity == "stage"
+            and s.wait_idle(0.05)
+        ),
+        60,
+        "back to FABRIK by stage",
+    )
