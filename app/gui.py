@@ -124,6 +124,7 @@ class LessonControls:
     key: viser.GuiHtmlHandle
     status: viser.GuiMarkdownHandle
     beyond: viser.GuiButtonHandle
+    side_by_side: viser.GuiButtonHandle
     projector: viser.GuiCheckboxHandle
     style: viser.GuiHtmlHandle
 
@@ -147,6 +148,13 @@ def lesson_folder(gui: viser.GuiApi) -> LessonControls:
             hint="Re-run this target from the same start with the refine stage and the folded "
             "passes (the panel's Beyond the paper)",
         )
+        side_by_side = gui.add_button(
+            "Show both side by side",
+            icon=viser.Icon.COLUMNS,
+            visible=False,
+            hint="The paper's method and Beyond the paper on this target from the same start, "
+            "side by side, stepped together (the panel's Compare paper and beyond)",
+        )
         projector = gui.add_checkbox(
             "Projector",
             False,
@@ -155,7 +163,7 @@ def lesson_folder(gui: viser.GuiApi) -> LessonControls:
             "header",
         )
         style = gui.add_html("")
-    return LessonControls(instructions, key, status, beyond, projector, style)
+    return LessonControls(instructions, key, status, beyond, side_by_side, projector, style)
 
 
 STEP_ID = "dqf-step"
@@ -252,7 +260,7 @@ def result_folder(gui: viser.GuiApi) -> ResultControls:
         )
         plot_key = gui.add_markdown(
             "Dotted: each iteration's joint travel (every joint's turn added up, degrees). "
-            "Shaded band: refine's iterations (beyond the paper); a dot at the top in the "
+            "Bar along the top: refine's iterations (beyond the paper); a dot at the top in the "
             "method's colour: a restart; yellow dot: the step shown. Thin line in the scene: "
             "the tip's path."
         )
@@ -265,6 +273,7 @@ class SetupControls:
     info: viser.GuiMarkdownHandle
     method: viser.GuiDropdownHandle
     compare: viser.GuiCheckboxHandle
+    paper_vs_beyond: viser.GuiCheckboxHandle
     beyond: viser.GuiCheckboxHandle
 
 
@@ -285,13 +294,19 @@ def setup_folder(
             settings.compare,
             hint="Both methods from the same start pose, side by side, stepped together",
         )
+        paper_vs_beyond = gui.add_checkbox(
+            "Compare paper and beyond",
+            settings.paper_vs_beyond,
+            hint="The chosen method as the paper gives it and with Beyond the paper's stages, "
+            "from the same start pose, side by side, stepped together",
+        )
         beyond = gui.add_checkbox(
             "Beyond the paper",
             settings.beyond,
             hint="FABRIK carries the target's whole frame through both stages, and a refine "
             "stage (damped least squares) closes the last part; off: the paper's method",
         )
-    return SetupControls(robot, info, method, compare, beyond)
+    return SetupControls(robot, info, method, compare, paper_vs_beyond, beyond)
 
 
 @dataclass

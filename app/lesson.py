@@ -40,7 +40,15 @@ from .diagnosis import Diagnosis, diagnose
 from .plot import PlotData, build_plot
 from .poses import checked_pose
 from .targets import circle_targets, plane_normal, presets
-from .traceview import METHOD_LABELS, METHODS, TraceView, pass_groups
+from .traceview import (
+    METHOD_LABELS,
+    METHODS,
+    TraceView,
+    arm_key,
+    arm_method,
+    arm_variant,
+    pass_groups,
+)
 
 __all__ = ["Change", "Display", "Job", "Lesson", "Settings", "Solved", "run_job"]
 
@@ -60,6 +68,8 @@ class Settings:
 
     ``beyond``: beyond the paper: FABRIK's folded orientation passes and the refine stage
     (``fold_orientation=True, refine=True``); off, the paper's Algorithm 1 and 2 and DQ CCD.
+    ``compare``: FABRIK and CCD side by side; ``paper_vs_beyond``: the chosen method in the
+    paper's form and beyond the paper side by side (at most one of the two is on).
     ``start``: ``"arm"`` or ``"initial"`` (see :data:`START_CHOICES`). ``granularity``: one
     of :data:`GRANULARITIES`. ``ccd_order``: CCD's sweep, from the tip (the paper's) or from
     the base.
@@ -67,6 +77,7 @@ class Settings:
 
     method: str = "fabrik"
     compare: bool = False
+    paper_vs_beyond: bool = False
     tol: float = 1e-3
     orientation_tol: float = math.radians(0.1)
     max_iter: int = 200
@@ -78,8 +89,26 @@ class Settings:
     ccd_order: str = "tip-first"
 
     def methods(self) -> tuple[str, ...]:
-        """The methods to run, FABRIK first when comparing."""
+        """The arms to run, by key: the method; FABRIK and CCD (FABRIK first) when comparing;
+        the method's paper and beyond arms (:func:`~app.traceview.arm_key`) side by side."""
+        if self.paper_vs_beyond:
+            return (arm_key(self.method, "paper"), arm_key(self.method, "beyond"))
         return METHODS if self.compare else (self.method,)
+
+    @property
+    def comparing(self) -> bool:
+        """Two arms side by side (either comparison)."""
+        return self.compare or self.paper_vs_beyond
+
+    def arm_options(self, key: str) -> Options:
+        """The solver options of the arm ``key``: :meth:`options` with its method, and for a
+        paper or beyond arm the refine stage and the folded passes off or on."""
+        out = self.options().replace(method=arm_method(key))
+        variant = arm_variant(key)
+        if variant is not None:
+            on = variant == "beyond"
+            out = out.replace(refine=on, fold_orientation=on)
+        return out
 
     def options(self) -> Options:
         """The solver options: the paper's method (:data:`dqfabrik.PAPER`), or beyond the paper
@@ -126,7 +155,7 @@ def default_differences() -> str:
 # The panel's number fields and the options they show (units and ranges: dqfabrik.options
 # FIELDS). Numbers are range-checked here, on the server, whatever the page sent.
 _NUMBERS = {"tol_mm": "tol", "orientation_tol_deg": "orientation_tol", "max_iter": "max_iter"}
-_FLAGS = ("compare", "limits", "orientation", "beyond")
+_FLAGS = ("compare", "paper_vs_beyond", "limits", "orientation", "beyond")
 
 
 def display_value(settings: Settings, name: str) -> Any:
@@ -174,29 +203,24 @@ class Solved:
 def run_job(chain: dqfabrik.Chain, job: Job, compiled: bool | None = None) -> dict[str, Solved]:
     """Solve ``job`` on ``chain`` (pure: no lesson state is touched). ``compiled``: as
     :func:`dqfabrik.solve`'s (``None``: whichever path is ready; both give the same answers)."""
-    methods = job.settings.methods() if job.kind == "lesson" else (job.settings.methods()[0],)
-    options = job.settings.options()
-    if job.kind == "follow":
-        # Following a drag is the arm keeping up with the hand, not the lesson: it uses the
-        # quickest settings (refine and folded passes on); the release shows the chosen method.
-        options = options.replace(refine=True, fold_orientation=True)
+    keys = job.settings.methods() if job.kind == "lesson" else (job.settings.methods()[0],)
     out = {}
-    for method in methods:
+    for key in keys:
+        options = job.settings.arm_options(key)
+        if job.kind == "follow":
+            # Following a drag is the arm keeping up with the hand, not the lesson: it uses the
+            # quickest settings (refine and folded passes on); the release shows the chosen
+            # method.
+            options = options.replace(refine=True, fold_orientation=True)
         t0 = time.perf_counter()
         res = dqfabrik.solve(
-            chain,
-            job.target,
-            options,
-            method=method,
-            q0=job.q0,
-            trace=_trace_mode(job),
-            compiled=compiled,
+            chain, job.target, options, q0=job.q0, trace=_trace_mode(job), compiled=compiled
         )
         ms = (time.perf_counter() - t0) * 1e3
         why = Diagnosis()
         if job.kind == "lesson" and not res.converged:  # the checks its reason names
-            why = diagnose(chain, res, job.target, job.q0, options.replace(method=method), compiled)
-        out[method] = Solved(method, res, job.q0, ms, why)
+            why = diagnose(chain, res, job.target, job.q0, options, compiled)
+        out[key] = Solved(key, res, job.q0, ms, why)
     return out
 
 
@@ -445,7 +469,12 @@ class Lesson:
                 raise ValueError("must be on or off")
             if name == "orientation" and value and self.planar is not None:
                 raise ValueError("a planar arm follows positions only")
-            return replace(self.settings, **{name: bool(value)})
+            new = replace(self.settings, **{name: bool(value)})
+            if value and name == "compare":  # one comparison at a time
+                new = replace(new, paper_vs_beyond=False)
+            elif value and name == "paper_vs_beyond":
+                new = replace(new, compare=False)
+            return new
         raise ValueError(f"unknown setting {name!r}")
 
     # -------------------------------------------------------------------------- jobs
@@ -489,11 +518,10 @@ class Lesson:
             return False
         self.solved = solved
         label = self.start_label()
-        options = job.settings.options()
         self.views = {
             m: TraceView.build(
                 self.chain, s.result.trace, m, orientation=job.settings.orientation,
-                start_label=label, groups=pass_groups(self.chain, options.replace(method=m)),
+                start_label=label, groups=pass_groups(self.chain, job.settings.arm_options(m)),
             )
             for m, s in solved.items()
         }  # fmt: skip
@@ -601,6 +629,8 @@ class Lesson:
         far = self.target_distance() > self.chain.reach + self.settings.tol
         plot = build_plot(self.views, marks, self.settings.orientation)
         offer = {} if self.settings.beyond else beyond_offer(self.solved)
+        if self.settings.paper_vs_beyond:  # its beyond arm is on screen already
+            offer = {}
         return Display(
             False, q, dict(self.views), rows, self.step, last, text, reasons, far, plot, offer
         )

@@ -44,7 +44,7 @@ MAX_BYTES = 64_000
 DEMOS = ("", "circle-10", "circle-30")
 _CHOICES = {"method": METHODS, "start": START_CHOICES, "granularity": GRANULARITIES,
             "ccd_order": CCD_ORDERS}  # fmt: skip
-APP_FIELDS = ("compare", "start", "granularity")
+APP_FIELDS = ("compare", "paper_vs_beyond", "start", "granularity")
 """The lesson's own fields beside the solver's options (version 2's ``"app"``)."""
 _APP_FIXED = {"ccd_aim": "least-squares", "seed": 0}
 """Options the app does not offer: a file must have these values."""
@@ -157,6 +157,8 @@ def _v2_settings(options: object, app: object) -> dict:
     if unknown:
         raise ValueError(f"unknown app field {unknown[0]!r}")
     clean = _v1_settings(app)
+    if clean.get("compare") and clean.get("paper_vs_beyond"):
+        raise ValueError("app fields compare and paper_vs_beyond cannot both be true")
     for name in ("method", "orientation", "limits", "tol", "orientation_tol", "max_iter",
                  "ccd_order"):  # fmt: skip
         clean[name] = getattr(opt, name)

@@ -5,8 +5,8 @@ method that ran has a position curve (mm, solid), when orientation is controlled
 orientation curve (degrees, dashed), and its joint travel per iteration (the sum of every
 joint's turn in the iteration, degrees, dotted: the paper's "smooth poses" claim), all on one
 log axis; the step on screen has a marker;
-refine's iterations are a shaded band in the method's colour and restarts a triangle at the
-top. Helper series (markers, band edges) carry the class ``dqf-aux`` so that the page's
+refine's iterations are a bar along the top in the method's colour and restarts a dot at the
+top. Helper series (markers, refine bars) carry the class ``dqf-aux`` so that the page's
 legend can hide them (their values are NaN almost everywhere).
 
 A sample that does not exist is NaN: the iterations after a method's last one (compare mode:
@@ -39,6 +39,8 @@ Y_SCALE = {"distr": 4, "asinh": Y_ASINH, "auto": False, "range": Y_RANGE}
 """The y scale (uPlot): log-like, and a NaN sample draws nothing (see the module docstring)."""
 AUX_CLASS = "dqf-aux"
 RESTART_Y = 2e3
+REFINE_Y = (5e3, 3.2e3)
+"""Where the refine bars run along the top: the first method's, the second's below it."""
 
 
 @dataclass(frozen=True)
@@ -159,18 +161,22 @@ def build_plot(views: dict[str, TraceView], marks: dict[str, int], orientation: 
             }
         )
         if p["refine"].any():
-            # Shade from the iteration refine took over from to its last one.
+            # A bar along the top from the iteration refine took over from to its last one.
+            # (A shaded band, or a filled area, is closed by uPlot at the last sample of the
+            # x axis: NaN is no gap to it, so the shading ran off in a slant to the right.)
             on = pad(p["refine"].astype(float), 0.0) > 0
             span = on | np.append(on[1:], False)
-            top = np.where(span, Y_RANGE[1], np.nan)
-            bottom = np.where(span, Y_RANGE[0], np.nan)
-            cols += [top, bottom]
-            i = len(series)
-            for edge in ("top", "bottom"):
-                series.append(
-                    {"label": f"{METHOD_LABELS[m]} refine {edge}", "class": AUX_CLASS, "width": 0}
-                )
-            bands.append({"series": (i, i + 1), "fill": css(colour, 0.12)})
+            cols.append(np.where(span, REFINE_Y[min(list(per).index(m), 1)], np.nan))
+            series.append(
+                {
+                    "label": f"{METHOD_LABELS[m]} refine",
+                    "class": AUX_CLASS,
+                    "stroke": css(colour, 0.55),
+                    "width": 7,
+                    "cap": "butt",
+                    "points": {"show": False},
+                }
+            )
         if p["restart"].any():
             cols.append(np.where(pad(p["restart"].astype(float), 0.0) > 0, RESTART_Y, np.nan))
             series.append(

@@ -15,14 +15,15 @@ import numpy as np
 import dqfabrik
 
 from .lesson import Solved
-from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS, css
+from .traceview import METHOD_COLORS, METHOD_LABELS, css
 
 __all__ = ["compile_line", "joint_bars_html", "readout_html"]
 
 
 def readout_html(solved: dict[str, Solved], chain: dqfabrik.Chain, orientation: bool) -> str:
-    """An HTML table of ``solved`` (method -> answer), methods in a fixed order."""
-    methods = [m for m in METHODS if m in solved]
+    """An HTML table of ``solved`` (arm key -> answer), in the order of ``solved`` (the
+    lesson's arms: FABRIK before CCD, the paper's form before beyond the paper)."""
+    methods = list(solved)
     if not methods:
         return ""
 

@@ -44,6 +44,10 @@ AIM_TO = (220, 0, 160)
 GHOST_RAMPS = {
     "fabrik": ((214, 222, 236), (70, 110, 170)),
     "ccd": ((238, 214, 214), (170, 60, 60)),
+    "fabrik+paper": ((214, 222, 236), (70, 110, 170)),
+    "ccd+paper": ((238, 214, 214), (170, 60, 60)),
+    "fabrik+beyond": ((214, 236, 214), (40, 130, 40)),
+    "ccd+beyond": ((240, 218, 232), (170, 70, 140)),
 }
 """Ghost colours per method, oldest to newest."""
 GHOST_OPACITY = (0.12, 0.5)

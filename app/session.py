@@ -58,7 +58,7 @@ from .scene import (
     arm_points,
     frame_points,
 )
-from .traceview import METHOD_LABELS, METHODS
+from .traceview import METHOD_LABELS, METHODS, arm_method
 from .worker import LatestWorker
 
 __all__ = ["Published", "Session"]
@@ -283,6 +283,7 @@ class Session:
             "limits": sv.limits,
             "orientation": sv.orientation,
             "compare": self.ui_setup.compare,
+            "paper_vs_beyond": self.ui_setup.paper_vs_beyond,
             "beyond": self.ui_setup.beyond,
         }
         self._fields = fields
@@ -323,6 +324,7 @@ class Session:
         self.ui_setup.robot.on_update(self._on_robot)
         self.ui_lesson.projector.on_update(lambda _e: self._on_projector())
         self.ui_lesson.beyond.on_click(lambda _e: self._change("beyond", True))
+        self.ui_lesson.side_by_side.on_click(lambda _e: self._change("paper_vs_beyond", True))
         self.ui_projector.bar.on_click(self._on_step_bar)
         self.ui_circle.run.on_click(self._on_circle)
         self.ui_circle.clear.on_click(self._on_clear_trails)
@@ -358,7 +360,7 @@ class Session:
                 return False
             if self._writing == name:
                 return True  # the field showing the kept value again, not a user's edit
-            was_compare = lesson.settings.compare
+            was_compare = lesson.settings.comparing
             change = lesson.change(name, value)
             note = self.ui_solver.messages.get(name)
             if note is not None:
@@ -372,7 +374,7 @@ class Session:
                 self._submit(change.job)  # under the lock, with the setting it runs
             if change.accepted:
                 self._sync_settings()
-                if lesson.settings.compare != was_compare:
+                if lesson.settings.comparing != was_compare:
                     self._frame_camera()
         return change.accepted
 
@@ -748,7 +750,7 @@ class Session:
                     tr = res.trace
                     rows = ~np.isnan(tr.q).any(axis=1)
                     scene.trails.extend(m, chain.fk(tr.q[rows])[:, :3, 3])
-                scene.main.robot.update(q[lesson.settings.methods()[0]])
+                scene.main.robot.update(q[arm_method(lesson.settings.methods()[0])])
                 wxyz, pos = pose_parts(pose)
                 scene.gizmo.wxyz, scene.gizmo.position = wxyz, pos
                 self.ui_circle.status.content = (
@@ -785,6 +787,8 @@ class Session:
         with self.target.atomic():
             scene.main.set_method(methods[0])
             comparing = len(methods) > 1
+            if comparing:
+                scene.other.set_method(methods[1])
             scene.other.visible = comparing
             scene.main.label.visible = comparing
             scene.other.label.visible = comparing
@@ -841,6 +845,7 @@ class Session:
             self.ui_result.compiling.visible = bool(line)
             self.ui_lesson.status.content = _status(d)
             self.ui_lesson.beyond.visible = bool(d.offer)
+            self.ui_lesson.side_by_side.visible = bool(d.offer)
             if d.offer:
                 self.ui_lesson.beyond.label = panel.beyond_label(d.offer)
             self._draw_plot(d)
@@ -989,7 +994,7 @@ def lesson_camera(robot: Robot, lesson: Lesson, offset: np.ndarray, aspect: floa
     targets = [lesson.presets[k] for k in ("near", "mid", "far")] + [lesson.target]
     start = dq.translation(lesson.chain.frames(lesson.start_q()))  # where the steps begin
     points = np.concatenate([arm_points(robot, targets, lesson.planar), start])
-    if lesson.settings.compare:
+    if lesson.settings.comparing:
         points = np.concatenate([points, points + offset])
     return frame_points(points, top=lesson.planar is not None, aspect=aspect)
 

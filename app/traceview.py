@@ -24,6 +24,10 @@ __all__ = [
     "METHOD_LABELS",
     "STAGE_COLORS",
     "TraceView",
+    "VARIANTS",
+    "arm_key",
+    "arm_method",
+    "arm_variant",
     "joint_angles",
     "ramp",
     "stage_kind",
@@ -33,6 +37,34 @@ METHODS = (Method.FABRIK.value, Method.CCD.value)  # the two the paper compares
 METHOD_LABELS = {Method.FABRIK.value: "FABRIK", Method.CCD.value: "CCD"}
 METHOD_COLORS = {Method.FABRIK.value: (31, 119, 180), Method.CCD.value: (214, 39, 40)}
 """RGB per method: robots overlaid in compare mode, trails, plot curves."""
+
+VARIANTS = ("paper", "beyond")
+"""An arm of the side-by-side comparison of one method in the paper's form and beyond it: its
+key is ``"<method>+paper"`` or ``"<method>+beyond"`` (:func:`arm_key`); an arm without a
+suffix runs with the lesson's own Beyond the paper setting."""
+_BEYOND_COLORS = {Method.FABRIK.value: (44, 160, 44), Method.CCD.value: (227, 119, 194)}
+for _m in METHODS:
+    METHOD_LABELS[f"{_m}+paper"] = f"{METHOD_LABELS[_m]} (paper)"
+    METHOD_LABELS[f"{_m}+beyond"] = f"{METHOD_LABELS[_m]} (beyond)"
+    METHOD_COLORS[f"{_m}+paper"] = METHOD_COLORS[_m]
+    METHOD_COLORS[f"{_m}+beyond"] = _BEYOND_COLORS[_m]
+
+
+def arm_key(method: str, variant: str) -> str:
+    """The key of ``method``'s arm in the paper's form (``"paper"``) or beyond it."""
+    return f"{method}+{variant}"
+
+
+def arm_method(key: str) -> str:
+    """The method an arm key runs (``"fabrik+beyond"`` -> ``"fabrik"``)."""
+    return key.split("+", 1)[0]
+
+
+def arm_variant(key: str) -> str | None:
+    """``"paper"`` or ``"beyond"`` for a side-by-side arm, ``None`` for a plain method."""
+    parts = key.split("+", 1)
+    return parts[1] if len(parts) == 2 else None
+
 
 STAGE_COLORS = {
     Stage.START.value: (60, 60, 60),

@@ -50,6 +50,20 @@ def test_round_trip_through_a_file():
         assert again.iterations(m) == lesson.iterations(m)
 
 
+def test_paper_and_beyond_round_trip_through_a_file():
+    """A lesson saved with the paper's method beside Beyond the paper reopens so: the same two
+    arms with the same iterations."""
+    chain = dqfabrik.robots.load("puma560")
+    lesson = Lesson(chain)
+    _run(lesson, lesson.set_target(lesson.presets["far"]))
+    _run(lesson, lesson.change("paper_vs_beyond", True).job)
+    again = _opened(loads(dumps(snapshot(lesson, "puma560"))))
+    assert again.settings == lesson.settings
+    assert again.settings.methods() == ("fabrik+paper", "fabrik+beyond")
+    for m in again.settings.methods():
+        assert again.iterations(m) == lesson.iterations(m)
+
+
 @pytest.mark.parametrize(
     "change, message",
     [
@@ -72,6 +86,8 @@ def test_round_trip_through_a_file():
         ({"options": []}, "options must be an object"),
         ({"app": {"start": "elsewhere"}}, "start"),
         ({"app": {"tol": 0.1}}, "unknown app field"),
+        ({"app": {"compare": True, "paper_vs_beyond": True}}, "cannot both"),
+        ({"app": {"paper_vs_beyond": "yes"}}, "paper_vs_beyond"),
         ({"settings": {"tol": 0.1}}, "version 2"),
         ({"step": -1}, "step"),
         ({"demo": "rm -rf"}, "demo"),

@@ -41,6 +41,7 @@ NAMED = (
     "CCD sweep",
     "Target kind",
     "Compare FABRIK and CCD",
+    "Compare paper and beyond",
     "Beyond the paper",
     "Joint limits",
     "Show ghosts",

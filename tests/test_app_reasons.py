@@ -89,6 +89,44 @@ def test_far_mid_far_offers_beyond_instead_of_an_unattainable_orientation(puma, 
 
 
 @pytest.mark.parametrize("compiled", PATHS)
+def test_the_paper_and_beyond_side_by_side(puma, compiled):
+    """Far, Mid, Far in the paper's method, then "Show both side by side" (the setting
+    Compare paper and beyond): two arms from the same start, the paper's FABRIK with the very
+    answer it gave alone (iterations, attempts, errors) and Beyond the paper converged in the
+    iterations the reason promised; stepping is by iteration, the step text names both, the
+    plot has a curve per arm, and nothing is offered any more (the beyond arm is on screen)."""
+    lesson = Lesson(puma)
+    _run(lesson, lesson.rerun(), compiled)
+    for key in ("far", "mid", "far"):
+        _run(lesson, lesson.set_target(lesson.presets[key]), compiled)
+    alone = lesson.solved["fabrik"].result
+    n = lesson.display().offer["fabrik"]
+    start = lesson.start_q()
+    change = lesson.change("paper_vs_beyond", True)
+    assert change.accepted and lesson.settings.comparing and not lesson.settings.compare
+    np.testing.assert_array_equal(change.job.q0, start)
+    _run(lesson, change.job, compiled)
+    assert list(lesson.solved) == ["fabrik+paper", "fabrik+beyond"]
+    paper = lesson.solved["fabrik+paper"].result
+    beyond = lesson.solved["fabrik+beyond"].result
+    assert (paper.iterations, paper.attempts, paper.converged) == (
+        alone.iterations, alone.attempts, False,
+    )  # fmt: skip
+    np.testing.assert_allclose(paper.q, alone.q, atol=1e-12)
+    assert beyond.converged and beyond.iterations == n
+    d = lesson.display()
+    assert d.offer == {} and set(d.views) == {"fabrik+paper", "fabrik+beyond"}
+    assert d.last_step == max(paper.iterations, beyond.iterations)
+    assert "FABRIK (paper)" in d.text and "FABRIK (beyond)" in d.text
+    labels = [s["label"] for s in d.plot.series]
+    assert "FABRIK (paper) position (mm)" in labels and "FABRIK (beyond) position (mm)" in labels
+    # The other comparison switches this one off, and back.
+    assert lesson.change("compare", True).accepted
+    assert lesson.settings.methods() == ("fabrik", "ccd") and not lesson.settings.paper_vs_beyond
+    assert lesson.change("paper_vs_beyond", True).accepted and not lesson.settings.compare
+
+
+@pytest.mark.parametrize("compiled", PATHS)
 def test_a_21_cm_drag_gets_its_explanation_and_the_way_out(puma, compiled):
     lesson = Lesson(puma)
     _run(lesson, lesson.rerun(), compiled)

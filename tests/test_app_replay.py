@@ -129,7 +129,12 @@ def test_version_1_files_still_open(puma):
         # Saved again, it is a version 2 file in dqfabrik's vocabulary.
         v2 = snapshot(lesson, "puma560")
         assert v2["options"] == opt.to_dict()
-        assert v2["app"] == {"compare": False, "start": "arm", "granularity": "iteration"}
+        assert v2["app"] == {
+            "compare": False,
+            "paper_vs_beyond": False,
+            "start": "arm",
+            "granularity": "iteration",
+        }
 
 
 # ----------------------------------------------------------------- experiment targets

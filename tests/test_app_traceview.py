@@ -331,13 +331,10 @@ def test_plot_shades_refine_and_marks_restarts(puma):
     )
     data = plot.build_plot({"ccd": TraceView.build(puma, tr, "ccd")}, {"ccd": 3}, False)
     np.testing.assert_allclose(data.column("CCD position (mm)"), [500, 400, 200, 100])
-    top = data.column("CCD refine top")
+    top = data.column("CCD refine")
     np.testing.assert_array_equal(~np.isnan(top), [False, True, True, True])
-    (band,) = data.bands
-    assert band["series"] == (
-        data.labels.index("CCD refine top"),
-        data.labels.index("CCD refine bottom"),
-    )
+    bar = data.series[data.labels.index("CCD refine")]
+    assert bar["width"] > 0 and "fill" not in bar and data.bands == ()  # a bar, not a band
     restart = data.column("CCD restart")
     np.testing.assert_array_equal(~np.isnan(restart), [False, True, False, False])
 

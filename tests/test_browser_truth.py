@@ -74,6 +74,57 @@ def test_far_target_failure_explains_and_offers_beyond(tab: Tab):
     _until(lambda: not s.lesson.settings.beyond and s.wait_idle(0.05), 30, "beyond off")
 
 
+def test_paper_and_beyond_shown_side_by_side(browser, served):  # noqa: F811
+    """A fresh tab on PUMA, the paper's method: Far, Mid, Far, then the page's "Show both side
+    by side": two arms, the readout's columns FABRIK (paper) (not converged, the budget) and
+    FABRIK (beyond) (converged in the iterations the reason gave), two labels in the scene,
+    and the panel's Compare paper and beyond ticked; unticked, one arm again."""
+    fresh = _open(browser, served, size=(1280, 720))
+    try:
+        _side_by_side(fresh)
+    finally:
+        fresh.page.close()
+
+
+def _side_by_side(tab: Tab) -> None:
+    page, s = tab.page, tab.session
+    assert s.robot.spec.label == "puma560" and not s.lesson.settings.beyond
+    for key, label in (("far", "Far"), ("mid", "Mid"), ("far", "Far")):
+        _click_preset(tab, key, label)
+    n = s.lesson.display().offer["fabrik"]
+    alone = s.lesson.solved["fabrik"].result.iterations
+    button = page.get_by_role("button", name="Show both side by side")
+    button.wait_for(timeout=30000)
+    button.scroll_into_view_if_needed()
+    button.click()
+    _until(
+        lambda: (
+            s.lesson.settings.paper_vs_beyond
+            and s.wait_idle(0.05)
+            and tab.readout().get("iterations") == [str(alone), str(n)]
+        ),
+        60,
+        "both arms solved",
+    )
+    table = tab.readout()
+    assert table[""] == ["FABRIK (paper)", "FABRIK (beyond)"]
+    assert table["converged"] == ["no", "yes"]
+    scene = s._scene
+    assert scene.other.visible and scene.other.label.text == "FABRIK (beyond)"
+    assert scene.main.label.text == "FABRIK (paper)"
+    box = page.locator(f"input[id='{s.ui_setup.paper_vs_beyond._impl.uuid}']")
+    _until(lambda: box.is_checked(), 10, "Compare paper and beyond ticked")
+    assert not button.is_visible()
+    page.locator("table").filter(has_text="converged").scroll_into_view_if_needed()
+    tab.shot("puma_far_paper_and_beyond_side_by_side")
+    box.click()
+    _until(
+        lambda: not s.lesson.settings.comparing and s.wait_idle(0.05) and not scene.other.visible,
+        30,
+        "one arm again",
+    )
+
+
 def test_saved_lesson_downloads_and_reopens_at_its_step(tab: Tab, tmp_path):
     """Save lesson (a download) at step 0 with the budget run out, open the file with the
     upload button: the same iterations, the same target, step 0."""
@@ -233,14 +284,24 @@ def test_a_drag_that_fails_is_explained(browser, served):  # noqa: F811
         fresh.page.close()
 
 
-def test_a_ccd_joint_step_says_what_its_dots_are(tab: Tab):
-    """PUMA, CCD, step by joint turn (chosen in the page), the Mid target: Next walks the
-    sweep's joint turns; at joint_6, whose axis passes through the tip, the sentence says the
-    dots are a point of the tip frame and where the target frame puts it, and the dots drawn
-    are that row's points (issue 15 item 4: the magenta dot was called the target)."""
+def test_a_ccd_joint_step_says_what_its_dots_are(browser, served):  # noqa: F811
+    """A fresh tab on PUMA, CCD, step by joint turn (chosen in the page), the Mid target: Next
+    walks the sweep's joint turns; at joint_6, whose axis passes through the tip, the sentence
+    says the dots are a point of the tip frame and where the target frame puts it, and the
+    dots drawn are that row's points (issue 15 item 4: the magenta dot was called the
+    target)."""
+    fresh = _open(browser, served, size=(1280, 720))
+    try:
+        _ccd_joint_6(fresh)
+    finally:
+        fresh.page.close()
+
+
+def _ccd_joint_6(tab: Tab) -> None:
     from tests.test_browser import _last_seq, _rerun_drawn
 
     page, s = tab.page, tab.session
+    assert s.robot.spec.label == "puma560"
     _click_preset(tab, "mid", "Mid")
     page.locator(f"[id='{s.ui_setup.method._impl.uuid}']").click()
     page.get_by_role("option", name="CCD").click()
@@ -268,16 +329,3 @@ def test_a_ccd_joint_step_says_what_its_dots_are(tab: Tab):
     assert aim.visible
     np.testing.assert_allclose(aim.points, view.aim[k], atol=1e-5)
     tab.shot("ccd_joint_6_step")
-    page.locator(f"[id='{s.ui_steps.granularity._impl.uuid}']").click()
-    page.get_by_role("option", name="stage").click()
-    page.locator(f"[id='{s.ui_setup.method._impl.uuid}']").click()
-    page.get_by_role("option", name="FABRIK").click()
-    _until(
-        lambda: (
-            s.lesson.settings.method == "fabrik"
-            and s.lesson.settings.granularity == "stage"
-            and s.wait_idle(0.05)
-        ),
-        60,
-        "back to FABRIK by stage",
-    )
