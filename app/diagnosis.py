@@ -175,9 +175,12 @@ def diagnose(
     if pinned:
         text += " At the end, joints at their limits: " + ", ".join(pinned) + "."
     method = options.method
+    # Beyond the paper (refine, the folded passes) changes FABRIK and CCD only.
+    jacobian = method not in ("fabrik", "ccd")
     beyond = options.replace(refine=True, fold_orientation=True)
     solve = dict(method=method, compiled=compiled)
-    if options.paper:
+    helper = "with the same method" if jacobian else "with the refine stage"
+    if options.paper and not jacobian:
         other = dqfabrik.solve(chain, target, beyond, q0=q0, **solve)
         if other.converged:
             text += (
@@ -199,12 +202,12 @@ def diagnose(
         if other.converged:
             which = "the same start" if k == 0 else f"random start {k} of {EXTRA_STARTS}"
             text += (
-                f" The orientation is attainable: with the refine stage from {which} the target "
+                f" The orientation is attainable: {helper} from {which} the target "
                 f"is met in {other.iterations} iterations."
             )
             return Diagnosis(text, pattern, starts_tried=k + 1)
     text += (
-        f" The position is met, but with the refine stage from {len(starts)} starts (this one "
+        f" The position is met, but {helper} from {len(starts)} starts (this one "
         f"and {EXTRA_STARTS} random ones) the orientation was never met (at best "
         f"{math.degrees(best):.2f}° off): it looks unattainable at this position."
     )

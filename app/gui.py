@@ -19,7 +19,15 @@ from dqfabrik.options import Stage
 from .fields import HINT
 from .lesson import Settings, default_differences
 from .plot import AUX_CLASS, Y_SCALE
-from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS, STAGE_COLORS, STAGE_TITLES, css
+from .traceview import (
+    LESSON_METHODS,
+    METHOD_COLORS,
+    METHOD_LABELS,
+    METHODS,
+    STAGE_COLORS,
+    STAGE_TITLES,
+    css,
+)
 
 __all__ = [
     "CircleControls",
@@ -286,7 +294,7 @@ def setup_folder(
         info = gui.add_markdown("")
         method = gui.add_dropdown(
             "Method",
-            tuple(METHOD_LABELS[m] for m in METHODS),
+            tuple(METHOD_LABELS[m] for m in LESSON_METHODS),
             initial_value=METHOD_LABELS[settings.method],
         )
         compare = gui.add_checkbox(

@@ -41,6 +41,7 @@ from .plot import PlotData, build_plot
 from .poses import checked_pose
 from .targets import circle_targets, plane_normal, presets
 from .traceview import (
+    LESSON_METHODS,
     METHOD_LABELS,
     METHODS,
     TraceView,
@@ -452,9 +453,11 @@ class Lesson:
                 raise ValueError(f"{value!r} is not a number") from None
             return replace(self.settings, **{attr: FIELDS[attr].si(number)})
         if name == "method":
-            if value not in METHODS:
-                raise ValueError(f"must be one of {', '.join(METHODS)}")
-            return replace(self.settings, method=value)
+            if value not in LESSON_METHODS:
+                raise ValueError(f"must be one of {', '.join(LESSON_METHODS)}")
+            # The paper and beyond arms differ for FABRIK and CCD only.
+            side = self.settings.paper_vs_beyond and value in METHODS
+            return replace(self.settings, method=value, paper_vs_beyond=side)
         for choice, options in (
             ("start", START_CHOICES),
             ("granularity", GRANULARITIES),
@@ -470,6 +473,11 @@ class Lesson:
             if name == "orientation" and value and self.planar is not None:
                 raise ValueError("a planar arm follows positions only")
             new = replace(self.settings, **{name: bool(value)})
+            if value and name == "paper_vs_beyond" and new.method not in METHODS:
+                raise ValueError(
+                    f"Beyond the paper changes FABRIK and CCD only (refine and the folded "
+                    f"passes): {METHOD_LABELS[new.method]} is the same either way"
+                )
             if value and name == "compare":  # one comparison at a time
                 new = replace(new, paper_vs_beyond=False)
             elif value and name == "paper_vs_beyond":

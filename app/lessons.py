@@ -33,7 +33,7 @@ import dqfabrik
 from dqfabrik.options import FIELDS, NAMES, Options
 
 from .lesson import CCD_ORDERS, GRANULARITIES, START_CHOICES, Lesson, Settings
-from .traceview import METHODS
+from .traceview import LESSON_METHODS
 
 __all__ = ["MAX_BYTES", "VERSION", "builtin_lessons", "check", "dumps", "loads", "snapshot"]
 
@@ -42,7 +42,7 @@ VERSIONS = (1, 2)
 MAX_BYTES = 64_000
 """A lesson file is a few hundred bytes; anything larger is refused unread."""
 DEMOS = ("", "circle-10", "circle-30")
-_CHOICES = {"method": METHODS, "start": START_CHOICES, "granularity": GRANULARITIES,
+_CHOICES = {"method": LESSON_METHODS, "start": START_CHOICES, "granularity": GRANULARITIES,
             "ccd_order": CCD_ORDERS}  # fmt: skip
 APP_FIELDS = ("compare", "paper_vs_beyond", "start", "granularity")
 """The lesson's own fields beside the solver's options (version 2's ``"app"``)."""
@@ -159,6 +159,8 @@ def _v2_settings(options: object, app: object) -> dict:
     clean = _v1_settings(app)
     if clean.get("compare") and clean.get("paper_vs_beyond"):
         raise ValueError("app fields compare and paper_vs_beyond cannot both be true")
+    if clean.get("paper_vs_beyond") and opt.method not in ("fabrik", "ccd"):
+        raise ValueError("app field paper_vs_beyond needs the method fabrik or ccd")
     for name in ("method", "orientation", "limits", "tol", "orientation_tol", "max_iter",
                  "ccd_order"):  # fmt: skip
         clean[name] = getattr(opt, name)

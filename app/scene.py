@@ -48,6 +48,9 @@ GHOST_RAMPS = {
     "ccd+paper": ((238, 214, 214), (170, 60, 60)),
     "fabrik+beyond": ((214, 236, 214), (40, 130, 40)),
     "ccd+beyond": ((240, 218, 232), (170, 70, 140)),
+    "dls": ((232, 232, 206), (140, 140, 20)),
+    "pseudo-inverse": ((230, 218, 214), (110, 64, 55)),
+    "jacobian-transpose": ((210, 218, 232), (23, 60, 110)),
 }
 """Ghost colours per method, oldest to newest."""
 GHOST_OPACITY = (0.12, 0.5)

@@ -58,7 +58,7 @@ from .scene import (
     arm_points,
     frame_points,
 )
-from .traceview import METHOD_LABELS, METHODS, arm_method
+from .traceview import LESSON_METHODS, METHOD_LABELS, METHODS, arm_method
 from .worker import LatestWorker
 
 __all__ = ["Published", "Session"]
@@ -301,7 +301,7 @@ class Session:
                 name, [fields[name]], lambda n=name: self._commit_setting(n), sv.forms[name]
             )
         choices = {
-            "method": (self.ui_setup.method, {METHOD_LABELS[m]: m for m in METHODS}),
+            "method": (self.ui_setup.method, {METHOD_LABELS[m]: m for m in LESSON_METHODS}),
             "start": (sv.start, _inverse(panel.START_LABELS)),
             "granularity": (st.granularity, _inverse(panel.GRANULARITY_LABELS)),
             "ccd_order": (sv.ccd_order, _inverse(panel.CCD_ORDER_LABELS)),

@@ -18,6 +18,8 @@ from dqfabrik import dq
 from dqfabrik.options import Method, Stage
 
 __all__ = [
+    "JACOBIAN_METHODS",
+    "LESSON_METHODS",
     "METHODS",
     "css",
     "METHOD_COLORS",
@@ -34,8 +36,23 @@ __all__ = [
 ]
 
 METHODS = (Method.FABRIK.value, Method.CCD.value)  # the two the paper compares
-METHOD_LABELS = {Method.FABRIK.value: "FABRIK", Method.CCD.value: "CCD"}
-METHOD_COLORS = {Method.FABRIK.value: (31, 119, 180), Method.CCD.value: (214, 39, 40)}
+LESSON_METHODS = tuple(m.value for m in Method)
+"""Every method a lesson can run: the paper's two, and the Jacobian methods it names."""
+JACOBIAN_METHODS = tuple(m for m in LESSON_METHODS if m not in METHODS)
+METHOD_LABELS = {
+    Method.FABRIK.value: "FABRIK",
+    Method.CCD.value: "CCD",
+    Method.DLS.value: "DLS",
+    Method.PSEUDO_INVERSE.value: "Pseudo-inverse",
+    Method.JACOBIAN_TRANSPOSE.value: "Jacobian transpose",
+}
+METHOD_COLORS = {
+    Method.FABRIK.value: (31, 119, 180),
+    Method.CCD.value: (214, 39, 40),
+    Method.DLS.value: (188, 189, 34),
+    Method.PSEUDO_INVERSE.value: (140, 86, 75),
+    Method.JACOBIAN_TRANSPOSE.value: (23, 60, 110),
+}
 """RGB per method: robots overlaid in compare mode, trails, plot curves."""
 
 VARIANTS = ("paper", "beyond")
@@ -74,6 +91,7 @@ STAGE_COLORS = {
     Stage.SWEEP.value: (214, 39, 40),
     Stage.REFINE.value: (127, 127, 127),
     Stage.RESTART.value: (140, 86, 75),
+    Stage.STEP.value: (188, 189, 34),
 }
 """RGB per trace stage, for the skeletons."""
 
@@ -98,6 +116,7 @@ STAGE_TITLES = {
     Stage.SWEEP.value: "CCD sweep",
     Stage.REFINE.value: "refine",
     Stage.RESTART.value: "restart",
+    Stage.STEP.value: "Jacobian step",
 }
 """Names of the stages in the step text and the colour key."""
 
@@ -224,6 +243,7 @@ class TraceView:
     aim: np.ndarray | None = None
     groups: tuple[tuple[int, ...], ...] = ()
     pass_index: np.ndarray | None = None
+    damping: np.ndarray | None = None
 
     @classmethod
     def build(
@@ -264,6 +284,7 @@ class TraceView:
         return cls(
             groups=tuple(tuple(int(j) for j in g) for g in groups),
             pass_index=_pass_index(stages, np.asarray(trace.iteration), np.asarray(trace.attempt)),
+            damping=None if trace.damping is None else np.asarray(trace.damping),
             method=method,
             joint_names=chain.joint_names,
             stage=np.asarray(trace.stage).astype(str),
@@ -421,6 +442,29 @@ class TraceView:
             "(magenta)"
         )
 
+    def _jacobian_text(self, k: int) -> str:
+        """What a Jacobian method's step did (``J``: the tip's Jacobian, ``r``: its error)."""
+        method = arm_method(self.method)
+        if method == Method.DLS.value:
+            lam = np.nan if self.damping is None else float(self.damping[k])
+            return (
+                "Damped least squares: every joint moves at once by J^T (J J^T + λ² I)^-1 r "
+                f"(J: the tip's Jacobian, r: its error to the target), with damping λ = "
+                f"{lam * 1e3:.3g} mm; the damping shrinks after a step that lowers the error and "
+                "grows after one that would not, which is then not taken."
+            )
+        if method == Method.PSEUDO_INVERSE.value:
+            return (
+                "Pseudo-inverse (Newton-Raphson): every joint moves at once by J^+ r (J: the "
+                "tip's Jacobian, r: its error to the target), at most 0.5 rad per joint, within "
+                "its limits."
+            )
+        return (
+            "Jacobian transpose: every joint moves at once along J^T r (J: the tip's Jacobian, "
+            "r: its error to the target), by the length that most lowers the error along that "
+            "direction to first order, at most 0.5 rad per joint, within its limits."
+        )
+
     def pass_text(self, k: int) -> str:
         """For a forward or backward row when an iteration has several passes: which pass, and
         its joints (the paper's grouping by direction of rotation)."""
@@ -488,6 +532,8 @@ class TraceView:
                 "close or slowed down, so a damped least-squares step moves every joint at once. "
                 f"{err[0].upper() + err[1:]}.{turn}"
             )
+        elif stage == "step":
+            body = self._jacobian_text(k) + f" {err[0].upper() + err[1:]}.{turn}"
         elif stage == "restart":
             body = (
                 f"Restart (attempt {int(self.attempt[k]) + 1}): the last attempt stalled, so the "

@@ -329,3 +329,33 @@ def _ccd_joint_6(tab: Tab) -> None:
     assert aim.visible
     np.testing.assert_allclose(aim.points, view.aim[k], atol=1e-5)
     tab.shot("ccd_joint_6_step")
+
+
+def test_a_jacobian_method_chosen_in_the_page(browser, served):  # noqa: F811
+    """A fresh tab on PUMA: DLS chosen in the Method list solves the lesson, the readout's
+    column is DLS, and Next shows a step whose sentence says what damped least squares did,
+    with the damping it used."""
+    fresh = _open(browser, served, size=(1280, 720))
+    try:
+        page, s = fresh.page, fresh.session
+        page.locator(f"[id='{s.ui_setup.method._impl.uuid}']").click()
+        page.get_by_role("option", name="DLS").click()
+        _until(
+            lambda: (
+                s.lesson.settings.method == "dls" and s.wait_idle(0.05) and "dls" in s.lesson.views
+            ),
+            60,
+            "DLS solved",
+        )
+        res = s.lesson.solved["dls"].result
+        _until(lambda: fresh.readout().get("iterations") == [str(res.iterations)], 30, "readout")
+        assert fresh.readout()[""] == ["DLS"]
+        page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]").press("Home")
+        _until(lambda: s.lesson.step == 0, 10, "step 0")
+        page.get_by_role("button", name="Next").click()
+        _until(lambda: "Jacobian step" in fresh.step_text(), 10, "the first step")
+        text = fresh.step_text()
+        assert "Damped least squares: every joint moves at once" in text and "λ = 50 mm" in text
+        fresh.shot("dls_first_step")
+    finally:
+        fresh.page.close()

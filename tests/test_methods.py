@@ -75,6 +75,10 @@ def test_a_jacobian_trace_has_a_row_per_step_and_dls_shows_its_damping():
         if method == "dls":
             np.testing.assert_array_equal(damped, steps)
             assert np.all(tr.damping[steps] > 0)
+            # A row shows the damping its own step used: the first step's is the first one.
+            from dqfabrik.kernel.tables import REFINE_DAMPING
+
+            assert tr.damping[np.flatnonzero(steps)[0]] == REFINE_DAMPING
         else:
             assert not damped.any()
 

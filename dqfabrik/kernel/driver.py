@@ -118,9 +118,10 @@ def solve_core(tb, st, raw, q0, seed, tr, qout, limout, stats, errs, ws):
         tc.rows[1] = iters + 1
         tc.rows[2] = attempts - 1
         if refining or st.method == DLS:  # one damped least-squares step
-            lam = refine_step(z, tgt, lam, tb, st, ws)
+            used = lam
+            lam = refine_step(z, tgt, lam, tb, st, ws)  # the next step's damping
             step_row(tc, REFINE if refining else STEP, frames, ws.ident, z)
-            set_damping(tc, lam)
+            set_damping(tc, used)  # the row shows the damping its step used
         elif st.method == FABRIK:
             fabrik_iteration(z, tgt, tb, st, ws, tc)
         elif st.method == CCD:
