@@ -23,6 +23,9 @@ from .result import BatchResult, IKResult, Trace
 
 __all__ = ["solve", "solve_batch"]
 
+_MAX_SEED = 2**64 - 1
+_MODES = {False: 0, True: 1}
+_SHAPES = ((3,), (8,), (4, 4))
 STAGE_NAMES = np.array([s.value for s in Stage])
 """Trace stage names by the kernel's stage codes."""
 TRACE_MODES = {False: 0, True: 1, "stage": 1, "joint": 2}
@@ -244,30 +247,53 @@ def solve(
         raise DQFabrikError(f"chain must be a dqfabrik.Chain, got {type(chain).__name__}")
     # A seed varies from call to call (a benchmark, an experiment): it is no part of the
     # options that are made once and reused.
-    seed = check_seed(overrides.pop("seed")) if "seed" in overrides else None
+    seed = None
+    if overrides and "seed" in overrides:
+        seed = overrides.pop("seed")
+        if type(seed) is not int or not 0 <= seed <= _MAX_SEED:
+            seed = check_seed(seed)
     opt = _options(options, overrides)
-    seed = opt.seed if seed is None else seed
-    mode = _trace_mode(trace)
-    raw = _raw_targets(target, batch=False)
+    if seed is None:
+        seed = opt.seed
+    # The common call (a float64 array of a target's shape, a stage trace or none) takes the
+    # short way: this function's own Python is what a solve costs beside the kernel's, most
+    # of all when other work has just evicted it from the caches.
+    mode = _MODES.get(trace) if type(trace) is bool else _trace_mode(trace)
+    if (
+        type(target) is np.ndarray
+        and target.dtype == np.float64
+        and target.shape in _SHAPES
+        and target.flags.c_contiguous
+    ):
+        raw = target.reshape(1, -1)
+    else:
+        raw = _raw_targets(target, batch=False)
     has_ori = raw.shape[1] != 3
-    q_start = _start(chain, q0, 1, opt.limits, batch=False)[0]
-    tb, st = _kernel_setup(chain, opt, opt.orientation and has_ori, mode)
-    rows = _trace_rows(tb, st, opt, mode, chain.dof)
+    per_chain = _per_chain(chain)
+    if q0 is None and "default_q" in per_chain:
+        q_start = per_chain["default_q"][0]
+    else:
+        q_start = _start(chain, q0, 1, opt.limits, batch=False)[0]
+    setup = per_chain.get((opt.solver_key, opt.orientation and has_ori, mode))
+    tb, st = setup or _kernel_setup(chain, opt, opt.orientation and has_ori, mode)
+    rows = _trace_rows(tb, st, opt, mode, chain.dof) if mode else 0
     status, q, limited, stats, errs, tr, used = kernel.solve_one(
         tb, st, raw[0], q_start, seed, rows, compiled=compiled
     )
     if status != _targets.OK:
         _check_status(np.array([status]), raw, "target")
+    it, attempts, converged, answer, n_rows = stats.tolist()
+    pos, ori = errs.tolist()
     return IKResult(
-        q=q,
-        converged=bool(stats[2]),
-        iterations=int(stats[0]),
-        position_error=float(errs[0]),
-        orientation_error=float(errs[1]),
-        attempts=int(stats[1]),
-        limited=limited,
-        trace=_trace(tr, int(stats[4]), int(stats[3])) if mode else None,
-        compiled=used,
+        q,
+        converged == 1,
+        it,
+        pos,
+        ori,
+        attempts,
+        limited,
+        _trace(tr, n_rows, answer) if mode else None,
+        used,
     )
 
 

@@ -111,8 +111,11 @@ def _dispatcher(func: Callable, parallel: bool, inline: bool, alloc: bool):
       tables and the scratch arrays out of named tuples (:mod:`.layout`) at every call:
       measured on ur5, those counts were a quarter of the compiled time, and a batch solved
       42,000 position targets a second on one core with them, 98,000 without.
-      Only the entry points and :func:`~.driver.scratch` make arrays; every array the other
-      functions see is owned by an entry point for the whole call, and none outlives it.
+      Only the entry points, :func:`~.driver.scratch` and its helper make or return arrays
+      (``alloc``); every array the other functions see is owned by an entry point for the
+      whole call, and none outlives it. A function compiled this way must not return an
+      array (a view of an argument included): its caller would count a reference that was
+      never taken, and free the array while it is still in use.
     * **The stages compiled into their caller** (``inline``, numba's ``inline="always"``):
       the functions that take the named tuples, so that a tuple is not copied (nor, before
       the above, counted) at each call: 29,000 a second before, 42,000 after.

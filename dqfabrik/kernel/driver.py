@@ -45,20 +45,54 @@ FABRIK, CCD, DLS, PSEUDO_INVERSE, JACOBIAN_TRANSPOSE = 0, 1, 2, 3, 4
 
 @kernel(alloc=True)
 def scratch(n):
-    """The arrays one solve of an ``n``-joint chain works in."""
-    ident = np.zeros(8)
+    """The arrays one solve of an ``n``-joint chain works in: views of one zeroed buffer per
+    type (four allocations, not 33: a single solve's call makes them)."""
+    f = np.zeros(4 * 8 * (n + 1) + 4 * 8 + 3 * 9 + 3 * 3 * (n + 8) + 3 * n + 3 * 12 + 6
+                 + 2 * 6 * n + 6 + (6 + n) * (n + 1) + n + 8)  # fmt: skip
+    c = np.zeros(3 * n, dtype=np.complex128)
+    ints = np.zeros(n + 11, dtype=np.int64)
+    ident = f[4 * 8 * (n + 1) + 8 : 4 * 8 * (n + 1) + 16]
     ident[0] = 1.0
+    o = 0
+    frames, o = rows_of(f, o, n + 1, 8)
+    shape, o = rows_of(f, o, n + 1, 8)
+    rowf, o = rows_of(f, o, n + 1, 8)
+    trial_frames, o = rows_of(f, o, n + 1, 8)
+    base, o = f[o : o + 8], o + 8
+    o += 8  # ident
+    tmp, o = f[o : o + 8], o + 8
+    conj, o = f[o : o + 8], o + 8
+    m, o = rows_of(f, o, 3, 3)
+    old, o = rows_of(f, o, n + 8, 3)
+    pts, o = rows_of(f, o, n + 8, 3)
+    goal, o = rows_of(f, o, n + 8, 3)
+    axes_b, o = rows_of(f, o, n, 3)
+    have, o = rows_of(f, o, 4, 3)
+    want, o = rows_of(f, o, 4, 3)
+    wpts, o = rows_of(f, o, 4, 3)
+    vsrc, o = rows_of(f, o, 3, 3)
+    vdst, o = rows_of(f, o, 3, 3)
+    aim, o = rows_of(f, o, 2, 3)
+    jac, o = rows_of(f, o, 6, n)
+    jac2, o = rows_of(f, o, 6, n)
+    res, o = f[o : o + 6], o + 6
+    lin_a, o = rows_of(f, o, 6 + n, n)
+    lin_y, o = f[o : o + 6 + n], o + 6 + n
+    step, o = f[o : o + n], o + n
+    tgt = f[o : o + 8]
     return Scratch(
-        np.empty((n + 1, 8)), np.empty((n + 1, 8)), np.empty((n + 1, 8)), np.empty((n + 1, 8)),
-        np.empty(8), ident, np.empty(8), np.empty(8), np.empty((3, 3)),
-        np.empty((n + 8, 3)), np.empty((n + 8, 3)), np.empty((n + 8, 3)), np.empty((n, 3)),
-        np.empty((4, 3)), np.empty((4, 3)), np.empty((4, 3)), np.empty((3, 3)),
-        np.empty((3, 3)), np.zeros((2, 3)),
-        np.empty((6, n)), np.empty((6, n)), np.empty(6), np.empty((6 + n, n)), np.empty(6 + n),
-        np.empty(n), np.empty(n, dtype=np.complex128), np.empty(n, dtype=np.complex128),
-        np.empty(n, dtype=np.complex128), np.zeros(n, dtype=np.bool_),
-        np.zeros(n + 8, dtype=np.int64), np.empty(8), np.zeros(3, dtype=np.int64),
+        frames, shape, rowf, trial_frames, base, ident, tmp, conj, m, old, pts, goal, axes_b,
+        have, want, wpts, vsrc, vdst, aim, jac, jac2, res, lin_a, lin_y, step,
+        c[0:n], c[n : 2 * n], c[2 * n : 3 * n], np.zeros(n, dtype=np.bool_),
+        ints[0 : n + 8], tgt, ints[n + 8 : n + 11],
     )  # fmt: skip
+
+
+@kernel(alloc=True)  # it returns an array: counted (see _compile)
+def rows_of(buf, offset, rows, cols):
+    """A ``(rows, cols)`` view of ``buf`` from ``offset``, and the offset after it."""
+    end = offset + rows * cols
+    return buf[offset:end].reshape((rows, cols)), end
 
 
 @kernel(inline=True)
