@@ -17,6 +17,11 @@ from __future__ import annotations
 import sys
 import time
 
+if __name__ == "__main__" and sys.argv[1:2] == ["export"]:  # python -m app export ...
+    from .export import main as _export
+
+    sys.exit(_export(sys.argv[2:]))
+
 if __name__ == "__main__":  # refuse bad --port/--host/--package-dir before the heavy imports
     from .options import parse
 

@@ -1,0 +1,212 @@
+"""A lesson out of the server: one self-contained HTML page that plays its convergence.
+
+The lesson is opened in a session of its own on a viser server that listens on 127.0.0.1 and
+that no browser ever joins; viser's scene recording (``ViserServer.get_scene_serializer``)
+takes the scene as the lesson draws it, step after step, with a pause between steps
+(``insert_sleep``), and ``StateSerializer.as_html`` wraps the recording with viser's own client
+into one page that plays it from disk: the arm (both arms in a comparison), the ghosts and
+the stage colours, the target and the reach sphere, and the step's sentence as a caption in
+the scene. Nothing in the page is fetched; the panel is no part of a recording.
+
+What the file holds is the scene's messages: a shipped robot's geometry once (its links are
+primitives: the lesson files name shipped robots only, so no mesh file is ever embedded), then
+per step the joint poses, ghosts and skeletons that changed, and the caption. The number of
+steps sets the size (``steps="iterations"`` keeps one per iteration).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import html as html_module
+import io
+import re
+import textwrap
+from dataclasses import dataclass
+from pathlib import Path
+
+import viser
+
+from .lessons import builtin_lessons, loads
+from .robot import shipped_specs
+from .session import Session
+
+__all__ = ["NotebookView", "Recording", "STEP_CHOICES", "lesson_from", "main", "record", "show"]
+
+STEP_CHOICES = ("all", "iterations")
+"""What the recording plays: every step of the lesson's slider, or one step per iteration."""
+
+
+@dataclass(frozen=True)
+class Recording:
+    """An exported lesson: the page, and what it holds."""
+
+    html: str
+    title: str
+    steps: int
+    seconds: float
+
+    @property
+    def size(self) -> int:
+        """The page's size in bytes."""
+        return len(self.html.encode())
+
+    def summary(self) -> str:
+        """One line for the terminal: what was written."""
+        return (
+            f"{self.title or 'lesson'}: {self.steps} steps, {self.seconds:.1f} s of playback, "
+            f"{self.size / 1e6:.2f} MB (no mesh files: shipped robots are primitives)"
+        )
+
+
+def lesson_from(name: str) -> dict:
+    """A checked lesson: the title of a built-in lesson, or the path of a saved lesson file."""
+    builtins = builtin_lessons()
+    if name in builtins:
+        return builtins[name]
+    path = Path(name)
+    if not path.is_file():
+        raise ValueError(
+            f"{name!r} is neither a built-in lesson (python -m app export --list) nor a file"
+        )
+    return loads(path.read_bytes())
+
+
+def record(
+    saved: dict,
+    *,
+    step_seconds: float = 0.8,
+    steps: str = "all",
+    dark: bool = False,
+) -> Recording:
+    """Play the checked lesson ``saved`` (:func:`lesson_from`, :func:`app.lessons.loads`)
+    into a self-contained HTML page (see the module)."""
+    if steps not in STEP_CHOICES:
+        raise ValueError(f"steps must be one of {', '.join(STEP_CHOICES)}, got {steps!r}")
+    if not 0.05 <= step_seconds <= 60:
+        raise ValueError(f"step_seconds must be in [0.05, 60], got {step_seconds}")
+    specs = shipped_specs()
+    spec = next(s for s in specs if s.label == saved["robot"])
+    with contextlib.redirect_stdout(io.StringIO()):  # viser's banner: no server to visit
+        server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    session = None
+    try:
+        server.scene.set_up_direction("+z")
+        server.scene.configure_default_lights(cast_shadow=False)
+        session = Session(server, specs, spec, threaded=False)
+        session.wait_ready()
+        session.open_lesson(saved)
+        session.drain()
+        lesson = session.lesson
+        shown = _steps(lesson, steps)
+        caption = server.scene.add_label(
+            "/caption",
+            "",
+            position=_caption_position(lesson),
+            font_screen_scale=1.1,
+            anchor="top-center",
+        )
+        serializer = server.get_scene_serializer()
+        for k in shown:
+            with session.lock:
+                lesson.set_step(k)
+                session._draw()
+                caption.text = "\n".join(textwrap.wrap(plain_text(lesson.display().text), 72))
+            serializer.insert_sleep(step_seconds)
+        html = serializer.as_html(dark_mode=dark)
+    finally:
+        if session is not None:
+            session.close()
+        with contextlib.redirect_stdout(io.StringIO()):
+            server.stop()
+    return Recording(html, saved.get("title", ""), len(shown), step_seconds * len(shown))
+
+
+@dataclass(frozen=True)
+class NotebookView:
+    """A recording that Jupyter shows inline (any notebook that renders ``_repr_html_``)."""
+
+    recording: Recording
+    height: int = 500
+
+    def _repr_html_(self) -> str:
+        page = html_module.escape(self.recording.html, quote=True)
+        return (
+            f'<iframe srcdoc="{page}" width="100%" height="{int(self.height)}" '
+            'style="border:none"></iframe>'
+        )
+
+
+def show(saved: dict, height: int = 500, **kwargs) -> NotebookView:
+    """The recording of ``saved`` for a notebook cell: the cell's last line displays it
+    inline; ``kwargs`` as for :func:`record`."""
+    return NotebookView(record(saved, **kwargs), height)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m app export``: write a lesson as one HTML page; ``--list`` names the
+    built-in lessons."""
+    import argparse
+
+    parser = argparse.ArgumentParser(
+        prog="python -m app export",
+        description="Write a lesson (a built-in lesson's title or a saved lesson file) as one "
+        "self-contained HTML page that plays its convergence from disk, with no server.",
+    )
+    parser.add_argument("lesson", nargs="?", help="a built-in lesson's title, or a lesson file")
+    parser.add_argument("-o", "--output", help="the HTML file (default: from the title)")
+    parser.add_argument("--list", action="store_true", help="name the built-in lessons")
+    parser.add_argument("--step-seconds", type=float, default=0.8, help="seconds per step")
+    parser.add_argument("--steps", choices=STEP_CHOICES, default="all",
+                        help="every step of the slider, or one per iteration")  # fmt: skip
+    parser.add_argument("--dark", action="store_true", help="dark colours")
+    args = parser.parse_args(argv)
+    if args.list:
+        for title in builtin_lessons():
+            print(title)
+        return 0
+    if not args.lesson:
+        parser.error("name a lesson (or --list)")
+    try:
+        saved = lesson_from(args.lesson)
+        rec = record(saved, step_seconds=args.step_seconds, steps=args.steps, dark=args.dark)
+    except ValueError as exc:
+        parser.error(str(exc))
+    out = Path(args.output or (_slug(rec.title or Path(args.lesson).stem) + ".html"))
+    out.write_text(rec.html, encoding="utf-8")
+    print(f"wrote {out}: {rec.summary()}")
+    return 0
+
+
+def _slug(title: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "-", title.lower()).strip("-") or "lesson"
+
+
+def _steps(lesson, steps: str) -> list[int]:
+    last = lesson.last_step()
+    if steps == "all" or lesson.settings.comparing:  # compare mode steps by iteration already
+        return list(range(last + 1))
+    view = next(iter(lesson.views.values()))
+    out, seen = [], set()
+    for k in range(last + 1):  # the last row of each iteration
+        it = (int(view.attempt[k]), int(view.iteration[k]))
+        if k == last or (int(view.attempt[k + 1]), int(view.iteration[k + 1])) != it:
+            if it not in seen:
+                out.append(k)
+                seen.add(it)
+    return out
+
+
+def _caption_position(lesson) -> tuple[float, float, float]:
+    """Where the caption hangs (its top centre): below the reach of a planar arm seen from
+    above, under the base of a spatial one, clear of the arm in the lesson's camera."""
+    x, y, z = (float(v) for v in lesson.home)
+    if lesson.planar is not None:
+        return (x, y - 1.05 * lesson.chain.reach, z)
+    return (x, y, z - 0.1 * lesson.chain.reach)
+
+
+def plain_text(markdown: str) -> str:
+    """The step's sentence without its markdown (bold, italics, code)."""
+    text = re.sub(r"\*\*(.+?)\*\*", r"\1", markdown)
+    text = re.sub(r"(?<!\w)\*(.+?)\*(?!\w)", r"\1", text)
+    return text.replace("`", "")

@@ -1,0 +1,111 @@
+"""A lesson exported to one HTML page (issue 16): every built-in lesson is written, holds no path
+of this machine, stays small, and plays from file:// in headless chromium with the network
+blocked; the notebook view embeds the same recording; the command line writes and lists.
+
+Screenshots go to $DQFABRIK_SHOTS when it is set (see tests/test_browser.py)."""
+
+from __future__ import annotations
+
+import html
+import os
+import time
+from pathlib import Path
+
+import pytest
+
+from app import export
+from app.lessons import builtin_lessons
+from tests.helpers import ROOT
+from tests.test_browser import SHOTS_ENV, browser  # noqa: F401 - the fixture is used by name
+
+MAX_BYTES = 10_000_000
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory) -> dict[str, Path]:
+    """Every built-in lesson written as a page, one step per iteration, 0.4 s a step."""
+    folder = tmp_path_factory.mktemp("exported")
+    out = {}
+    for i, (title, saved) in enumerate(builtin_lessons().items()):
+        rec = export.record(saved, step_seconds=0.4, steps="iterations")
+        assert rec.steps >= 2, title  # something to play
+        path = folder / f"lesson_{i}.html"
+        path.write_text(rec.html, encoding="utf-8")
+        out[title] = path
+    return out
+
+
+def test_every_builtin_lesson_exports_small_and_without_local_paths(exported):
+    """Each page is under 10 MB, embeds a recording and viser's client, and names no folder
+    of this machine (the checkout, the home folder, the temporary folder)."""
+    local = {str(ROOT), str(Path.home()), str(Path(os.environ.get("TMPDIR", "/tmp")))}
+    for title, path in exported.items():
+        page = path.read_text(encoding="utf-8")
+        assert path.stat().st_size < MAX_BYTES, title
+        assert "window.__VISER_EMBED_DATA__=" in page, title
+        for folder in local:
+            assert folder + "/" not in page, (title, folder)
+
+
+@pytest.mark.browser
+def test_exported_lessons_play_from_disk_with_the_network_blocked(exported, browser):  # noqa: F811
+    """Opened from file:// with every request outside the file refused: a canvas renders,
+    the playback moves (two screenshots seconds apart differ), and no request left the file."""
+    for i, (title, path) in enumerate(exported.items()):
+        context = browser.new_context(viewport={"width": 1024, "height": 640})
+        outside: list[str] = []
+
+        def route(r, outside=outside):
+            url = r.request.url
+            if url.startswith(("file://", "data:", "blob:")):
+                r.continue_()
+            else:
+                outside.append(url)
+                r.abort()
+
+        context.route("**/*", route)
+        page = context.new_page()
+        try:
+            page.goto(path.as_uri())
+            page.wait_for_selector("canvas", timeout=60000)
+            time.sleep(1.5)
+            first = page.screenshot()
+            time.sleep(2.0)
+            second = page.screenshot()
+            assert first != second, f"{title}: the playback did not move"
+            assert not outside, (title, outside)
+            folder = os.environ.get(SHOTS_ENV)
+            if folder and i in (0, len(exported) - 1):
+                Path(folder).mkdir(parents=True, exist_ok=True)
+                (Path(folder) / f"exported_{i}.png").write_bytes(second)
+        finally:
+            context.close()
+
+
+def test_the_notebook_view_embeds_the_same_recording():
+    """``show`` gives a notebook cell an iframe whose page is the recording ``record`` makes
+    of the same lesson with the same settings."""
+    saved = builtin_lessons()["Fig. 6: circle, points 30 deg apart"]
+    view = export.show(saved, step_seconds=0.3)
+    cell = view._repr_html_()
+    assert cell.startswith("<iframe srcdoc=")
+    inner = html.unescape(cell.split('srcdoc="', 1)[1].split('" width=', 1)[0])
+    assert inner == view.recording.html
+    again = export.record(saved, step_seconds=0.3)
+    embed = "window.__VISER_EMBED_DATA__="
+    assert inner.split(embed)[1].split('"')[1] == again.html.split(embed)[1].split('"')[1]
+
+
+def test_the_command_line_lists_writes_and_refuses(tmp_path, capsys):
+    """``python -m app export --list`` names the built-in lessons; a title writes a page and
+    says its size; an unknown lesson exits with a message."""
+    assert export.main(["--list"]) == 0
+    listed = capsys.readouterr().out.splitlines()
+    assert listed == list(builtin_lessons())
+    out = tmp_path / "fig.html"
+    assert export.main([listed[0], "-o", str(out), "--steps", "iterations"]) == 0
+    assert out.stat().st_size > 0 and "MB" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exc:
+        export.main(["no such lesson"])
+    assert exc.value.code == 2
+    assert "neither a built-in lesson" in capsys.readouterr().err
