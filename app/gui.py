@@ -427,6 +427,7 @@ class LessonsControls:
     note: viser.GuiMarkdownHandle
     save: viser.GuiButtonHandle
     upload: viser.GuiUploadButtonHandle
+    export: viser.GuiButtonHandle
 
 
 def lessons_folder(gui: viser.GuiApi, titles: list[str]) -> LessonsControls:
@@ -442,7 +443,12 @@ def lessons_folder(gui: viser.GuiApi, titles: list[str]) -> LessonsControls:
         upload = gui.add_upload_button(
             "Open a lesson file", icon=viser.Icon.UPLOAD, mime_type="application/json"
         )
-    return LessonsControls(choice, open_, note, save, upload)
+        export = gui.add_button(
+            "Export this lesson (HTML)", icon=viser.Icon.FILE_EXPORT,
+            hint="One page that plays this lesson's steps from disk, with no server and no "
+            "network (python -m app export)",
+        )  # fmt: skip
+    return LessonsControls(choice, open_, note, save, upload, export)
 
 
 @dataclass

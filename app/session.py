@@ -45,7 +45,7 @@ from .lesson import (
     display_value,
     run_job,
 )
-from .lessons import builtin_lessons, dumps, loads, snapshot
+from .lessons import builtin_lessons, check, dumps, loads, snapshot
 from .poses import BadPose, pose_parts, rpy_to_wxyz, wxyz_to_rpy
 from .readout import compile_line, joint_bars_html, readout_html
 from .robot import Robot, RobotSpec, load_robot
@@ -331,6 +331,7 @@ class Session:
         lessons = self.ui_lessons
         lessons.open.on_click(lambda _e: self.open_lesson(self._builtin[lessons.choice.value]))
         lessons.save.on_click(self._on_save_lesson)
+        lessons.export.on_click(self._on_export_lesson)
         lessons.upload.on_upload(self._on_upload_lesson)
 
     def _on_choice(self, name: str, labels: dict[str, str]):
@@ -571,6 +572,38 @@ class Session:
             data = snapshot(self.lesson, self.robot.spec.label, title="saved lesson")
         name = f"dqfabrik-lesson-{self.robot.spec.label}.json"
         event.client.send_file_download(name, dumps(data).encode(), save_immediately=True)
+
+    def _on_export_lesson(self, event: viser.GuiEvent) -> None:
+        """The lesson on screen as a page that plays it from disk (:mod:`app.export`), sent
+        to the tab; recorded in a session of its own, off this tab's lock."""
+        self.fields.flush()
+        with self.lock:
+            if self.lesson is None or self.robot is None or event.client is None:
+                return
+            data = snapshot(self.lesson, self.robot.spec.label, title="exported lesson")
+        client = event.client
+        note = self.ui_lessons.note
+        note.content = "*Recording the lesson for the page...*"
+
+        def run() -> None:
+            from .export import record
+
+            try:
+                rec = record(check(data))
+            except Exception as exc:  # noqa: BLE001 - said on the panel, never a traceback
+                note.content = f"*Not exported: {type(exc).__name__}: {exc}.*"
+                return
+            name = f"dqfabrik-lesson-{data['robot']}.html"
+            client.send_file_download(name, rec.html.encode(), save_immediately=True)
+            note.content = (
+                f"*Exported {name}: {rec.steps} steps, {rec.size / 1e6:.2f} MB; it plays "
+                "from disk in a browser, with no server.*"
+            )
+
+        if self.threaded:
+            threading.Thread(target=run, name="dqfabrik-export", daemon=True).start()
+        else:
+            run()
 
     def _on_upload_lesson(self, event: viser.GuiEvent) -> None:
         file = event.target.value

@@ -466,3 +466,26 @@ def test_the_gizmo_is_drawn_over_the_meshes(app):
     its fingers, inside the hand): it is drawn without the depth test."""
     _, s = app
     assert s.gizmo.depth_test is False
+
+
+def test_export_sends_a_page_that_plays_the_lesson(app):
+    """ "Export this lesson (HTML)" sends the tab one page, saved at once, that holds the
+    lesson on screen as a recording; the panel says how many steps and how large."""
+    from app import export
+    from app.lessons import check, snapshot
+
+    _, s = app
+    _settle(s)
+    sent = {}
+
+    def send(name, data, save_immediately=False):
+        sent[name] = (data, save_immediately)
+
+    s._on_export_lesson(SimpleNamespace(client=SimpleNamespace(send_file_download=send)))
+    ((name, (data, at_once)),) = sent.items()
+    assert name.endswith(".html") and at_once
+    page = data.decode()
+    assert "window.__VISER_EMBED_DATA__=" in page
+    same = export.record(check(snapshot(s.lesson, s.robot.spec.label, title="exported lesson")))
+    assert same.html == page  # the lesson on screen, nothing else
+    assert f"{same.steps} steps" in s.ui_lessons.note.content

@@ -359,3 +359,43 @@ def test_a_jacobian_method_chosen_in_the_page(browser, served):  # noqa: F811
         fresh.shot("dls_first_step")
     finally:
         fresh.page.close()
+
+
+def test_the_page_exports_the_lesson_as_a_page_that_plays_from_disk(browser, served, tmp_path):  # noqa: F811
+    """A fresh tab: "Export this lesson (HTML)" downloads a page at once; opened from file://
+    with the network blocked it draws a canvas and plays (two screenshots differ), and no
+    request leaves the file."""
+    import time
+
+    fresh = _open(browser, served, size=(1280, 720))
+    try:
+        page = fresh.page
+        if not page.get_by_role("button", name="Export this lesson (HTML)").is_visible():
+            page.get_by_text("Lessons (the paper's situations)").click()
+        with page.expect_download(timeout=90000) as info:
+            page.get_by_role("button", name="Export this lesson (HTML)").click()
+        path = tmp_path / "lesson.html"
+        info.value.save_as(path)
+    finally:
+        fresh.page.close()
+    context = browser.new_context(viewport={"width": 1024, "height": 640})
+    outside: list[str] = []
+
+    def route(r):
+        if r.request.url.startswith(("file://", "data:", "blob:")):
+            r.continue_()
+        else:
+            outside.append(r.request.url)
+            r.abort()
+
+    context.route("**/*", route)
+    try:
+        offline = context.new_page()
+        offline.goto(path.as_uri())
+        offline.wait_for_selector("canvas", timeout=60000)
+        time.sleep(1.5)
+        first = offline.screenshot()
+        time.sleep(2.0)
+        assert offline.screenshot() != first and not outside
+    finally:
+        context.close()
