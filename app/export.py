@@ -30,7 +30,17 @@ from .lessons import builtin_lessons, loads
 from .robot import shipped_specs
 from .session import Session
 
-__all__ = ["NotebookView", "Recording", "STEP_CHOICES", "lesson_from", "main", "record", "show"]
+__all__ = [
+    "NotebookView",
+    "Recording",
+    "STEP_CHOICES",
+    "lesson_from",
+    "main",
+    "make_lesson",
+    "record",
+    "save_plot",
+    "show",
+]
 
 STEP_CHOICES = ("all", "iterations")
 """What the recording plays: every step of the lesson's slider, or one step per iteration."""
@@ -56,6 +66,93 @@ class Recording:
             f"{self.title or 'lesson'}: {self.steps} steps, {self.seconds:.1f} s of playback, "
             f"{self.size / 1e6:.2f} MB (no mesh files: shipped robots are primitives)"
         )
+
+
+def make_lesson(
+    robot: str,
+    target: object,
+    *,
+    start_q: object = None,
+    title: str = "",
+    note: str = "",
+    step: int = 0,
+    **settings: object,
+) -> dict:
+    """A checked lesson built in Python, no server: a shipped ``robot``'s name, a ``(4, 4)``
+    ``target`` pose in its base frame (m), the start pose ``start_q`` (rad; default the
+    robot's initial pose) and :class:`~app.lesson.Settings` fields (SI units: ``tol`` in m,
+    ``orientation_tol`` in rad), checked as a lesson file is."""
+    import numpy as np
+
+    import dqfabrik
+
+    from .lesson import Settings
+    from .lessons import APP_FIELDS, VERSION, check
+
+    fields = Settings(**settings)
+    if start_q is None:
+        start_q = (
+            dqfabrik.robots.load(robot).default_q() if robot in dqfabrik.robots.names() else []
+        )
+    return check(
+        {
+            "dqfabrik_lesson": VERSION,
+            "title": title,
+            "note": note,
+            "robot": robot,
+            "target": np.asarray(target, dtype=float).tolist(),
+            "start_q": None if start_q is None else np.asarray(start_q, dtype=float).tolist(),
+            "options": fields.options().to_dict(),
+            "app": {name: getattr(fields, name) for name in APP_FIELDS},
+            "step": step,
+            "demo": "",
+        }
+    )
+
+
+def save_plot(saved: dict, path: str | Path) -> Path:
+    """The lesson's error plot as a picture for slides (``.png`` or ``.svg``, by the name):
+    each method's position error (mm, solid) and orientation error (degrees, dashed) after
+    each iteration, on a log axis, as the page's plot shows them. Solved here, no server."""
+    import matplotlib
+    import numpy as np
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .lesson import Lesson, run_job
+    from .plot import per_iteration
+    from .traceview import METHOD_COLORS, METHOD_LABELS
+
+    path = Path(path)
+    if path.suffix.lower() not in (".png", ".svg"):
+        raise ValueError(f"a plot is written as .png or .svg, not {path.suffix or 'no suffix'}")
+    import dqfabrik
+
+    lesson = Lesson(dqfabrik.robots.load(saved["robot"]))
+    job = lesson.restore(saved)
+    lesson.accept(job, run_job(lesson.chain, job))
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=150)
+    for key, view in lesson.views.items():
+        p = per_iteration(view)
+        colour = tuple(c / 255 for c in METHOD_COLORS[key])
+        x = range(len(p["pos"]))
+        ax.semilogy(x, p["pos"], color=colour, lw=2, label=f"{METHOD_LABELS[key]} position (mm)")
+        if lesson.settings.orientation:
+            ax.semilogy(x, p["ori"], color=colour, lw=1.5, ls="--",
+                        label=f"{METHOD_LABELS[key]} orientation (°)")  # fmt: skip
+        for i, k in enumerate(np.flatnonzero(p["restart"])):  # a new attempt starts after k
+            ax.axvline(k + 0.5, color=colour, lw=1, ls=":",
+                       label=f"{METHOD_LABELS[key]} restart" if i == 0 else None)  # fmt: skip
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("error (mm, °)")
+    ax.set_title(saved.get("title") or "Error after each iteration")
+    ax.grid(True, which="major", alpha=0.4)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
 
 
 def lesson_from(name: str) -> dict:
@@ -159,6 +256,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", choices=STEP_CHOICES, default="all",
                         help="every step of the slider, or one per iteration")  # fmt: skip
     parser.add_argument("--dark", action="store_true", help="dark colours")
+    parser.add_argument("--plot", metavar="PATH",
+                        help="also write the error plot as a picture (.png or .svg)")  # fmt: skip
     args = parser.parse_args(argv)
     if args.list:
         for title in builtin_lessons():
@@ -174,6 +273,11 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.output or (_slug(rec.title or Path(args.lesson).stem) + ".html"))
     out.write_text(rec.html, encoding="utf-8")
     print(f"wrote {out}: {rec.summary()}")
+    if args.plot:
+        try:
+            print(f"wrote {save_plot(saved, args.plot)}: the error plot")
+        except ValueError as exc:
+            parser.error(str(exc))
     return 0
 
 

@@ -109,3 +109,28 @@ def test_the_command_line_lists_writes_and_refuses(tmp_path, capsys):
         export.main(["no such lesson"])
     assert exc.value.code == 2
     assert "neither a built-in lesson" in capsys.readouterr().err
+
+
+def test_a_lesson_built_in_python_exports_and_plots(tmp_path):
+    """``make_lesson`` (robot, target, start pose, settings; no server) gives a checked
+    lesson that records, and whose error plot is written as PNG and SVG for slides."""
+    import numpy as np
+
+    import dqfabrik
+
+    chain = dqfabrik.robots.load("puma560")
+    target = chain.fk(chain.default_q() + np.array([0.4, -0.3, 0.5, 0.2, 0.4, -0.2]))
+    saved = export.make_lesson(
+        "puma560", target, title="PUMA, one target", compare=True, granularity="iteration"
+    )
+    assert saved["settings"]["compare"] and saved["title"] == "PUMA, one target"
+    rec = export.record(saved, step_seconds=0.3)
+    assert rec.steps >= 2 and rec.size < MAX_BYTES
+    png = export.save_plot(saved, tmp_path / "plot.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    svg = (export.save_plot(saved, tmp_path / "plot.svg")).read_text()
+    assert "<svg" in svg and "FABRIK position (mm)" in svg and "CCD position (mm)" in svg
+    with pytest.raises(ValueError, match="png or .svg"):
+        export.save_plot(saved, tmp_path / "plot.jpg")
+    with pytest.raises(ValueError, match="robot"):
+        export.make_lesson("no-such-robot", target)
