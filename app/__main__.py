@@ -43,10 +43,22 @@ __all__ = ["create_app", "main"]
 guard.install()
 
 
+FULL_PAGE = (
+    "**This class server is full.** It serves {max_tabs} browser tabs at once, and all of "
+    "them are open. Close a tab you no longer use (or ask the lecturer to start the server "
+    "with a larger `--max-tabs`), then reload this page."
+)
+"""What a tab beyond ``--max-tabs`` is shown instead of a lesson."""
+
+
 def create_app(
-    server: viser.ViserServer, initial: RobotSpec, specs: list[RobotSpec] | None = None
+    server: viser.ViserServer,
+    initial: RobotSpec,
+    specs: list[RobotSpec] | None = None,
+    max_tabs: int = options.DEFAULT_MAX_TABS,
 ) -> dict[int, Session]:
-    """Give every client of ``server`` its own :class:`Session`; returns the live sessions."""
+    """Give every client of ``server`` its own :class:`Session`, up to ``max_tabs`` at once
+    (the next one is shown :data:`FULL_PAGE`); returns the live sessions."""
     specs = list(specs or shipped_specs())
     if initial.label not in {s.label for s in specs}:
         specs.insert(0, initial)
@@ -64,6 +76,10 @@ def create_app(
 
     @server.on_client_connect
     def _(client: viser.ClientHandle) -> None:
+        if len(sessions) >= max_tabs:
+            client.gui.add_markdown(FULL_PAGE.format(max_tabs=max_tabs))
+            print(f"dqfabrik app: tab refused, {len(sessions)} of {max_tabs} open", flush=True)
+            return
         sessions[client.client_id] = Session(client, specs, initial)
 
     @server.on_client_disconnect
@@ -93,13 +109,34 @@ def main(argv: list[str] | None = None) -> None:
     if args.port != 0 and server.get_port() != args.port:  # taken since the check
         server.stop()
         parser.error(f"port {args.port} on {args.host} is busy: choose another --port")
-    create_app(server, initial)
+    sessions = create_app(server, initial, max_tabs=args.max_tabs)
     print(f"dqfabrik app: http://{args.host}:{server.get_port()}  (Ctrl+C to stop)", flush=True)
     try:
-        while True:
-            time.sleep(3600)
+        shown, last = None, 0.0
+        while True:  # the lecturer's status: when the number of tabs changes, or each minute
+            time.sleep(STATUS_EVERY)
+            tabs = len(sessions)
+            if tabs != shown or time.monotonic() - last > 60.0:
+                print(status_line(tabs, args.max_tabs), flush=True)
+                shown, last = tabs, time.monotonic()
     except KeyboardInterrupt:
         server.stop()
+
+
+STATUS_EVERY = 2.0
+"""Seconds between the server's looks at how many tabs are open."""
+
+
+def status_line(tabs: int, max_tabs: int) -> str:
+    """The lecturer's status: tabs open, and the machine's load (1-minute load average over
+    its cores)."""
+    import os
+
+    try:
+        load = f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+    except (AttributeError, OSError):  # no load average on this platform
+        load = "load unknown"
+    return f"dqfabrik app: {tabs} of {max_tabs} tabs open, {load}"
 
 
 if __name__ == "__main__":

@@ -31,6 +31,21 @@ def _port(text: str) -> int:
         raise argparse.ArgumentTypeError(str(exc).removeprefix("--port ")) from None
 
 
+DEFAULT_MAX_TABS = 40
+"""Tabs one server process serves at once unless told otherwise (a class of 30 and its
+lecturer, with room to reload)."""
+
+
+def _tabs(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if not 1 <= value <= 10_000:
+        raise argparse.ArgumentTypeError(f"must be 1-10000, got {value}")
+    return value
+
+
 def parser(description: str = "dqfabrik visualiser") -> Parser:
     """The command line of ``python -m app`` / ``dqfabrik-app``."""
     prog = "dqfabrik-app" if Path(sys.argv[0]).name == "dqfabrik-app" else "python -m app"
@@ -56,6 +71,13 @@ def parser(description: str = "dqfabrik visualiser") -> Parser:
         default="127.0.0.1",
         help="address to listen on (default 127.0.0.1: this machine only; 0.0.0.0: every "
         "network this machine is on)",
+    )
+    p.add_argument(
+        "--max-tabs",
+        type=_tabs,
+        default=DEFAULT_MAX_TABS,
+        help=f"browser tabs served at once (default {DEFAULT_MAX_TABS}); the next one is shown "
+        "a page saying the class is full",
     )
     p.add_argument(
         "--allow-host",

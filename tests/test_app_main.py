@@ -90,6 +90,8 @@ def test_busy_port_is_an_error_not_a_move(busy_port):
         (["--package-dir", "nonsense"], "NAME=PATH"),
         (["--package-dir", "pkg=/no/such/folder"], "not a folder"),
         (["--base-link", "nope"], "base link 'nope' does not exist"),
+        (["--max-tabs", "0"], "must be 1-10000"),
+        (["--max-tabs", "many"], "expected a whole number"),
     ],
 )
 def test_bad_arguments_are_one_line_errors(capsys, args, words):
