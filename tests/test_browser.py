@@ -6,6 +6,7 @@ One server and one browser per module; pages are shared where the tests allow. W
 
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 import time
@@ -269,6 +270,17 @@ def browser():
         b = p.chromium.launch(executable_path=str(CHROMIUM), headless=True, args=LAUNCH_ARGS)
         yield b
         b.close()
+
+
+@contextlib.contextmanager
+def fresh_tab(browser, served, size=(1280, 720)):
+    """A tab of its own for one test (a new session on the robot the app starts with),
+    closed after it."""
+    tab = _open(browser, served, size=size)
+    try:
+        yield tab
+    finally:
+        tab.page.close()
 
 
 def _open(browser, served, dpr: float = 0.5, size=(1400, 900)) -> Tab:

@@ -17,6 +17,7 @@ from tests.test_browser import (  # noqa: F401 - the fixtures are used by name
     _project,
     _until,
     browser,
+    fresh_tab,
     served,
 )
 
@@ -79,11 +80,8 @@ def test_paper_and_beyond_shown_side_by_side(browser, served):  # noqa: F811
     by side": two arms, the readout's columns FABRIK (paper) (not converged, the budget) and
     FABRIK (beyond) (converged in the iterations the reason gave), two labels in the scene,
     and the panel's Compare paper and beyond ticked; unticked, one arm again."""
-    fresh = _open(browser, served, size=(1280, 720))
-    try:
+    with fresh_tab(browser, served) as fresh:
         _side_by_side(fresh)
-    finally:
-        fresh.page.close()
 
 
 def _side_by_side(tab: Tab) -> None:
@@ -290,11 +288,8 @@ def test_a_ccd_joint_step_says_what_its_dots_are(browser, served):  # noqa: F811
     says the dots are a point of the tip frame and where the target frame puts it, and the
     dots drawn are that row's points (issue 15 item 4: the magenta dot was called the
     target)."""
-    fresh = _open(browser, served, size=(1280, 720))
-    try:
+    with fresh_tab(browser, served) as fresh:
         _ccd_joint_6(fresh)
-    finally:
-        fresh.page.close()
 
 
 def _ccd_joint_6(tab: Tab) -> None:
@@ -335,8 +330,7 @@ def test_a_jacobian_method_chosen_in_the_page(browser, served):  # noqa: F811
     """A fresh tab on PUMA: DLS chosen in the Method list solves the lesson, the readout's
     column is DLS, and Next shows a step whose sentence says what damped least squares did,
     with the damping it used."""
-    fresh = _open(browser, served, size=(1280, 720))
-    try:
+    with fresh_tab(browser, served) as fresh:
         page, s = fresh.page, fresh.session
         page.locator(f"[id='{s.ui_setup.method._impl.uuid}']").click()
         page.get_by_role("option", name="DLS").click()
@@ -348,8 +342,14 @@ def test_a_jacobian_method_chosen_in_the_page(browser, served):  # noqa: F811
             "DLS solved",
         )
         res = s.lesson.solved["dls"].result
-        _until(lambda: fresh.readout().get("iterations") == [str(res.iterations)], 30, "readout")
-        assert fresh.readout()[""] == ["DLS"]
+        _until(
+            lambda: (
+                fresh.readout().get("") == ["DLS"]
+                and fresh.readout().get("iterations") == [str(res.iterations)]
+            ),
+            30,
+            "the readout's DLS column",
+        )
         page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]").press("Home")
         _until(lambda: s.lesson.step == 0, 10, "step 0")
         page.get_by_role("button", name="Next").click()
@@ -357,18 +357,13 @@ def test_a_jacobian_method_chosen_in_the_page(browser, served):  # noqa: F811
         text = fresh.step_text()
         assert "Damped least squares: every joint moves at once" in text and "λ = 50 mm" in text
         fresh.shot("dls_first_step")
-    finally:
-        fresh.page.close()
 
 
 def test_the_page_exports_the_lesson_as_a_page_that_plays_from_disk(browser, served, tmp_path):  # noqa: F811
     """A fresh tab: "Export this lesson (HTML)" downloads a page at once; opened from file://
     with the network blocked it draws a canvas and plays (two screenshots differ), and no
     request leaves the file."""
-    import time
-
-    fresh = _open(browser, served, size=(1280, 720))
-    try:
+    with fresh_tab(browser, served) as fresh:
         page = fresh.page
         if not page.get_by_role("button", name="Export this lesson (HTML)").is_visible():
             page.get_by_text("Lessons (the paper's situations)").click()
@@ -376,26 +371,7 @@ def test_the_page_exports_the_lesson_as_a_page_that_plays_from_disk(browser, ser
             page.get_by_role("button", name="Export this lesson (HTML)").click()
         path = tmp_path / "lesson.html"
         info.value.save_as(path)
-    finally:
-        fresh.page.close()
-    context = browser.new_context(viewport={"width": 1024, "height": 640})
-    outside: list[str] = []
+    from tests.test_export import play_offline
 
-    def route(r):
-        if r.request.url.startswith(("file://", "data:", "blob:")):
-            r.continue_()
-        else:
-            outside.append(r.request.url)
-            r.abort()
-
-    context.route("**/*", route)
-    try:
-        offline = context.new_page()
-        offline.goto(path.as_uri())
-        offline.wait_for_selector("canvas", timeout=60000)
-        time.sleep(1.5)
-        first = offline.screenshot()
-        time.sleep(2.0)
-        assert offline.screenshot() != first and not outside
-    finally:
-        context.close()
+    first, second, outside = play_offline(browser, path)
+    assert first != second and not outside

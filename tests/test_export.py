@@ -52,34 +52,40 @@ def test_exported_lessons_play_from_disk_with_the_network_blocked(exported, brow
     """Opened from file:// with every request outside the file refused: a canvas renders,
     the playback moves (two screenshots seconds apart differ), and no request left the file."""
     for i, (title, path) in enumerate(exported.items()):
-        context = browser.new_context(viewport={"width": 1024, "height": 640})
-        outside: list[str] = []
+        first, second, outside = play_offline(browser, path)
+        assert first != second, f"{title}: the playback did not move"
+        assert not outside, (title, outside)
+        folder = os.environ.get(SHOTS_ENV)
+        if folder and i in (0, len(exported) - 1):
+            Path(folder).mkdir(parents=True, exist_ok=True)
+            (Path(folder) / f"exported_{i}.png").write_bytes(second)
 
-        def route(r, outside=outside):
-            url = r.request.url
-            if url.startswith(("file://", "data:", "blob:")):
-                r.continue_()
-            else:
-                outside.append(url)
-                r.abort()
 
-        context.route("**/*", route)
+def play_offline(browser, path: Path) -> tuple[bytes, bytes, list[str]]:  # noqa: F811
+    """Open the page ``path`` from file:// with every request outside the file refused; two
+    screenshots 2 s apart once the canvas is there, and the refused requests."""
+    context = browser.new_context(viewport={"width": 1024, "height": 640})
+    outside: list[str] = []
+
+    def route(r):
+        url = r.request.url
+        if url.startswith(("file://", "data:", "blob:")):
+            r.continue_()
+        else:
+            outside.append(url)
+            r.abort()
+
+    context.route("**/*", route)
+    try:
         page = context.new_page()
-        try:
-            page.goto(path.as_uri())
-            page.wait_for_selector("canvas", timeout=60000)
-            time.sleep(1.5)
-            first = page.screenshot()
-            time.sleep(2.0)
-            second = page.screenshot()
-            assert first != second, f"{title}: the playback did not move"
-            assert not outside, (title, outside)
-            folder = os.environ.get(SHOTS_ENV)
-            if folder and i in (0, len(exported) - 1):
-                Path(folder).mkdir(parents=True, exist_ok=True)
-                (Path(folder) / f"exported_{i}.png").write_bytes(second)
-        finally:
-            context.close()
+        page.goto(path.as_uri())
+        page.wait_for_selector("canvas", timeout=60000)
+        time.sleep(1.5)
+        first = page.screenshot()
+        time.sleep(2.0)
+        return first, page.screenshot(), outside
+    finally:
+        context.close()
 
 
 def test_the_notebook_view_embeds_the_same_recording():
