@@ -38,7 +38,7 @@ from .experiment import (
 )
 from .fields import HINT, Commits
 from .lesson import Lesson
-from .traceview import METHOD_COLORS, css
+from .traceview import METHOD_COLORS, METHODS, css
 
 __all__ = ["CLOUD_NAME", "ExperimentPanel"]
 
@@ -439,7 +439,9 @@ class ExperimentPanel:
     def _colouring(self) -> tuple[str, str]:
         by = {v: k for k, v in COLOUR_LABELS.items()}.get(self.colour_by.value, "iterations")
         lesson = self._lesson()
-        return by, lesson.settings.method if lesson is not None else "fabrik"
+        method = lesson.settings.method if lesson is not None else "fabrik"
+        # The experiment runs the paper's two methods: a Jacobian method's lesson shows FABRIK's.
+        return by, method if method in METHODS else "fabrik"
 
     def _recolour(self) -> None:
         with self._lock:

@@ -783,7 +783,8 @@ class Session:
                     tr = res.trace
                     rows = ~np.isnan(tr.q).any(axis=1)
                     scene.trails.extend(m, chain.fk(tr.q[rows])[:, :3, 3])
-                scene.main.robot.update(q[arm_method(lesson.settings.methods()[0])])
+                shown = arm_method(lesson.settings.methods()[0])
+                scene.main.robot.update(q.get(shown, q[METHODS[0]]))  # the demo runs FABRIK, CCD
                 wxyz, pos = pose_parts(pose)
                 scene.gizmo.wxyz, scene.gizmo.position = wxyz, pos
                 self.ui_circle.status.content = (

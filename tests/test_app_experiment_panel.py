@@ -81,6 +81,10 @@ def test_colours_follow_the_lesson_method_and_the_dropdown(app):
     assert not p.cloud.visible
     p.show_cloud.value = True
     p.colour_by.value = "iterations (lesson's method)"
+    # A Jacobian method's lesson: the experiment ran FABRIK and CCD, and shows FABRIK's.
+    assert s.change("method", "dls")
+    np.testing.assert_array_equal(p.cloud.colors, colours(exp, "iterations", "fabrik"))
+    assert "FABRIK iterations" in p.key.content
     assert s.change("method", "fabrik")
     s.drain()
 

@@ -489,3 +489,21 @@ def test_export_sends_a_page_that_plays_the_lesson(app):
     same = export.record(check(snapshot(s.lesson, s.robot.spec.label, title="exported lesson")))
     assert same.html == page  # the lesson on screen, nothing else
     assert f"{same.steps} steps" in s.ui_lessons.note.content
+
+
+@pytest.mark.parametrize("setting", [("method", "dls"), ("paper_vs_beyond", True)])
+def test_circle_demo_runs_beside_any_lesson_method(app, setting):
+    """The circle demo (FABRIK's and CCD's trails) runs whatever the lesson shows: a Jacobian
+    method, or the paper-and-beyond comparison."""
+    _, s = app
+    name, value = setting
+    assert s.change(name, value)
+    _settle(s)
+    s.ui_circle.spacing.value = "30°"
+    s._on_circle(None)
+    _settle(s)
+    assert "Point 13/13" in s.ui_circle.status.content
+    assert set(s._scene.trails.paths) == {"fabrik", "ccd"}
+    s._on_clear_trails(None)
+    assert s.change(name, "fabrik" if name == "method" else False)
+    _settle(s)

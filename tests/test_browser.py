@@ -32,6 +32,11 @@ SCREENSHOT_ENV = "DQFABRIK_SCREENSHOT"
 # Where the user-flow tests save what the page showed (a drag's release, compare, a restart),
 # for a person to look at: DQFABRIK_SHOTS=/tmp/shots python -m pytest tests/test_browser.py
 SHOTS_ENV = "DQFABRIK_SHOTS"
+PAGE_TIMEOUT_S = 90.0
+"""How long a page action (a click, a text to appear) may take before the test fails: long,
+because on a 2-core machine beside other work headless chromium can stall for tens of
+seconds (a 30 s limit failed two tests of one of five runs at load 6). No test measures
+speed; a timeout is only the bound on a hang."""
 LAUNCH_ARGS = [
     "--headless",
     "--no-sandbox",
@@ -176,7 +181,7 @@ class Tab:
     def node_names(self) -> list[str]:
         return self.page.evaluate("() => Object.keys(window.__viserSceneTree.getState())")
 
-    def wait_text(self, text: str, timeout: float = 30.0) -> None:
+    def wait_text(self, text: str, timeout: float = PAGE_TIMEOUT_S) -> None:
         self.page.get_by_text(text).first.wait_for(timeout=timeout * 1000)
 
 
@@ -287,8 +292,9 @@ def _open(browser, served, dpr: float = 0.5, size=(1400, 900)) -> Tab:
     server, sessions = served
     before = set(sessions)
     page = browser.new_page(viewport={"width": size[0], "height": size[1]})
+    page.set_default_timeout(PAGE_TIMEOUT_S * 1000)
     page.goto(f"http://127.0.0.1:{server.get_port()}/?fixedDpr={dpr}")
-    page.get_by_text("Connected", exact=True).wait_for(timeout=30000)
+    page.get_by_text("Connected", exact=True).wait_for(timeout=PAGE_TIMEOUT_S * 1000)
     _until(lambda: set(sessions) - before, 30, "the session")
     cid = next(iter(set(sessions) - before))
     session = sessions[cid]
@@ -324,7 +330,7 @@ def test_page_connects_and_robot_renders(tab: Tab):
     names = tab.node_names()
     for node in ("/robot/visual/link_1", "/target", "/grid", "/base_frame", "/ghosts", "/step"):
         assert any(n.startswith(node) for n in names), node
-    png = tab.page.locator("canvas").first.screenshot(timeout=60000)
+    png = tab.page.locator("canvas").first.screenshot(timeout=PAGE_TIMEOUT_S * 1000)
     img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(float)
     assert img.std() > 5.0, "the canvas is blank"
     assert len(np.unique(img.reshape(-1, 3) // 16, axis=0)) > 20

@@ -9,7 +9,11 @@ import viser
 
 from app.__main__ import create_app, status_line
 from app.robot import spec_from_arg
-from tests.test_browser import _until, browser  # noqa: F401 - the fixture is used by name
+from tests.test_browser import (  # noqa: F401 - the fixture is used by name
+    PAGE_TIMEOUT_S,
+    _until,
+    browser,
+)
 
 pytestmark = pytest.mark.browser
 
@@ -20,20 +24,22 @@ def test_a_tab_beyond_the_cap_is_told_the_class_is_full(browser):  # noqa: F811
         sessions = create_app(server, spec_from_arg(None), max_tabs=1)
         url = f"http://127.0.0.1:{server.get_port()}/?fixedDpr=0.5"
         first = browser.new_page(viewport={"width": 1024, "height": 640})
+        first.set_default_timeout(PAGE_TIMEOUT_S * 1000)
         first.goto(url)
-        first.get_by_text("Connected", exact=True).wait_for(timeout=30000)
+        first.get_by_text("Connected", exact=True).wait_for()
         _until(lambda: len(sessions) == 1, 30, "the first tab's session")
         second = browser.new_page(viewport={"width": 1024, "height": 640})
+        second.set_default_timeout(PAGE_TIMEOUT_S * 1000)
         second.goto(url)
-        second.get_by_text("This class server is full.").wait_for(timeout=30000)
+        second.get_by_text("This class server is full.").wait_for()
         assert "serves 1 browser tabs at once" in second.inner_text("body")
         assert len(sessions) == 1
         first.close()  # a place frees up: the next reload gets a lesson
         _until(lambda: len(sessions) == 0, 30, "the first tab's session closed")
         second.reload()
-        second.get_by_text("Connected", exact=True).wait_for(timeout=30000)
+        second.get_by_text("Connected", exact=True).wait_for()
         _until(lambda: len(sessions) == 1, 30, "the reloaded tab's session")
-        second.get_by_text("Robot and method").wait_for(timeout=60000)
+        second.get_by_text("Robot and method").wait_for()
         second.close()
     finally:
         server.stop()

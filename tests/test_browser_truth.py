@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from tests.test_browser import (  # noqa: F401 - the fixtures are used by name
+    PAGE_TIMEOUT_S,
     Tab,
     _camera_settled,
     _click_preset,
@@ -51,7 +52,7 @@ def test_far_target_failure_explains_and_offers_beyond(tab: Tab):
     text = _status(tab)
     assert "The budget of 200 iterations ran out" in text and "attainable" not in text
     button = page.get_by_role("button", name=f"Switch on Beyond the paper (FABRIK {n} it)")
-    button.wait_for(timeout=30000)
+    button.wait_for(timeout=PAGE_TIMEOUT_S * 1000)
     button.scroll_into_view_if_needed()
     tab.shot("puma_far_failure_explained")
     button.click()
@@ -92,7 +93,7 @@ def _side_by_side(tab: Tab) -> None:
     n = s.lesson.display().offer["fabrik"]
     alone = s.lesson.solved["fabrik"].result.iterations
     button = page.get_by_role("button", name="Show both side by side")
-    button.wait_for(timeout=30000)
+    button.wait_for(timeout=PAGE_TIMEOUT_S * 1000)
     button.scroll_into_view_if_needed()
     button.click()
     _until(
@@ -134,7 +135,9 @@ def test_saved_lesson_downloads_and_reopens_at_its_step(tab: Tab, tmp_path):
     _until(lambda: s.lesson.step == 0 and "Step 0, start" in tab.step_text(), 10, "step 0")
     if not page.get_by_role("button", name="Save this lesson").is_visible():
         page.get_by_text("Lessons (the paper's situations)").click()
-    with page.expect_download(timeout=30000) as info:  # saved at once, no link to click
+    with page.expect_download(
+        timeout=PAGE_TIMEOUT_S * 1000
+    ) as info:  # saved at once, no link to click
         page.get_by_role("button", name="Save this lesson").click()
     path = tmp_path / "lesson.json"
     info.value.save_as(path)
@@ -142,7 +145,7 @@ def test_saved_lesson_downloads_and_reopens_at_its_step(tab: Tab, tmp_path):
     _click_preset(tab, "mid", "Mid")
     assert s.lesson.step != 0
     target = s.lesson.target.copy()
-    with page.expect_file_chooser(timeout=30000) as chooser:
+    with page.expect_file_chooser(timeout=PAGE_TIMEOUT_S * 1000) as chooser:
         page.get_by_role("button", name="Open a lesson file").click()
     chooser.value.set_files(path)
     _until(

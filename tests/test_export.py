@@ -16,7 +16,11 @@ import pytest
 from app import export
 from app.lessons import builtin_lessons
 from tests.helpers import ROOT
-from tests.test_browser import SHOTS_ENV, browser  # noqa: F401 - the fixture is used by name
+from tests.test_browser import (  # noqa: F401 - the fixture is used by name
+    PAGE_TIMEOUT_S,
+    SHOTS_ENV,
+    browser,
+)
 
 MAX_BYTES = 10_000_000
 
@@ -65,6 +69,7 @@ def play_offline(browser, path: Path) -> tuple[bytes, bytes, list[str]]:  # noqa
     """Open the page ``path`` from file:// with every request outside the file refused; two
     screenshots 2 s apart once the canvas is there, and the refused requests."""
     context = browser.new_context(viewport={"width": 1024, "height": 640})
+    context.set_default_timeout(PAGE_TIMEOUT_S * 1000)
     outside: list[str] = []
 
     def route(r):
@@ -79,7 +84,7 @@ def play_offline(browser, path: Path) -> tuple[bytes, bytes, list[str]]:  # noqa
     try:
         page = context.new_page()
         page.goto(path.as_uri())
-        page.wait_for_selector("canvas", timeout=60000)
+        page.wait_for_selector("canvas")
         time.sleep(1.5)
         first = page.screenshot()
         time.sleep(2.0)
