@@ -250,7 +250,10 @@ def _camera_settled(server, tab: Tab, timeout: float = 20.0) -> None:
 
 
 def _until(cond, timeout: float = 30.0, what: str = "condition") -> None:
-    end = time.monotonic() + timeout
+    """Wait for ``cond``; ``timeout`` (s) is what it takes on a quiet machine, and the wait
+    allows three times that (a bound on a hang, never a measure of speed: see
+    :data:`PAGE_TIMEOUT_S`)."""
+    end = time.monotonic() + 3.0 * timeout
     while time.monotonic() < end:
         if cond():
             return
