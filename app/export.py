@@ -114,7 +114,13 @@ def save_plot(saved: dict, path: str | Path) -> Path:
     """The lesson's error plot as a picture for slides (``.png`` or ``.svg``, by the name):
     each method's position error (mm, solid) and orientation error (degrees, dashed) after
     each iteration, on a log axis, as the page's plot shows them. Solved here, no server."""
-    import matplotlib
+    try:
+        import matplotlib
+    except ImportError:
+        raise ValueError(
+            "the plot needs matplotlib, which the base install leaves out: pip install -e "
+            "'.[bench]'"
+        ) from None
     import numpy as np
 
     matplotlib.use("Agg")
