@@ -388,7 +388,7 @@ def test_unreachable_target_says_why(tab: Tab):
     tab.drag_and_settle(wxyz, pos)
     tab.wait_text("Out of reach")
     assert tab.readout().get("converged") == ["no"]
-    assert s._scene.reach.visible
+    _until(lambda: s._scene.reach.visible, 10, "the reach sphere")
     wxyz, pos = pose_parts(s.lesson.presets["far"])
     tab.drag_and_settle(wxyz, pos)
 
@@ -534,7 +534,9 @@ def test_slider_changes_which_ghost_is_shown(tab: Tab):
     page.get_by_role("button", name="Next").click()
     _until(lambda: s.lesson.step == 1, 10, "step 1")
     tab.wait_text("Forward reaching")
-    assert s._scene.main.step.gap.visible  # the detached base
+    # The detached base: drawn in the same redraw as the text, which may reach the page
+    # first (viser's atomic batches are a soft constraint), so it is waited for too.
+    _until(lambda: s._scene.main.step.gap.visible, 10, "the detached base drawn")
     assert len(ghosts.links[0].batched_positions) <= n_end
     page.get_by_role("button", name="Prev").click()
     _until(lambda: s.lesson.step == 0, 10, "back to step 0")
