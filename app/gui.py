@@ -16,9 +16,11 @@ import viser
 
 from dqfabrik.options import Stage
 
+from .closedview import CLOSED_COLOR
 from .fields import HINT
 from .lesson import Settings, default_differences
 from .plot import AUX_CLASS, Y_SCALE
+from .pointview import POINT_COLOR
 from .traceview import (
     LESSON_METHODS,
     METHOD_COLORS,
@@ -186,6 +188,48 @@ def step_html(text: str) -> str:
     return f'<div id="{STEP_ID}" style="font-size:0.9em;line-height:1.45">{body}</div>'
 
 
+CLOSED_ID = "dqf-closed"
+"""The HTML id of the closed-form paragraph (browser tests read it)."""
+
+
+def closed_html(text: str) -> str:
+    """The closed-form paragraph (markdown, ``**bold**`` only) under :data:`CLOSED_ID`."""
+    if not text:
+        return ""
+    body = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", html.escape(text))
+    return (
+        f'<div id="{CLOSED_ID}" style="font-size:0.9em;line-height:1.45;border-left:3px solid '
+        f'{css(CLOSED_COLOR)};padding-left:6px">{body}</div>'
+    )
+
+
+POINTS_ID = "dqf-points"
+"""The HTML id of point FABRIK's paragraph and table (browser tests read it)."""
+
+
+def points_html(text: str, rows: list[list[str]]) -> str:
+    """Point FABRIK's paragraph (markdown, ``**bold**`` only) and its per-joint table under
+    :data:`POINTS_ID`; empty when point FABRIK is off."""
+    if not text:
+        return ""
+    body = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", html.escape(text))
+    cell = 'style="padding:1px 6px;text-align:right"'
+    head = "".join(
+        f"<th {cell}>{h}</th>"
+        for h in ("joint", "link turn", "its axis off the joint's", "past the limit")
+    )
+    lines = "".join(
+        "<tr>" + "".join(f"<td {cell}>{html.escape(c)}</td>" for c in row) + "</tr>" for row in rows
+    )
+    return (
+        f'<div id="{POINTS_ID}" style="font-size:0.9em;line-height:1.45;border-left:3px solid '
+        f'{css(POINT_COLOR)};padding-left:6px">{body}'
+        f'<table style="font-size:0.95em;margin-top:4px"><tr>{head}</tr>{lines}</table>'
+        '<div style="opacity:0.75">Degrees; –: the link has no length or does not turn.</div>'
+        "</div>"
+    )
+
+
 @dataclass
 class StepControls:
     step: viser.GuiSliderHandle
@@ -197,6 +241,8 @@ class StepControls:
     speed: viser.GuiSliderHandle
     ghosts: viser.GuiCheckboxHandle
     count: viser.GuiSliderHandle
+    points: viser.GuiHtmlHandle
+    closed: viser.GuiHtmlHandle
 
 
 def step_folder(gui: viser.GuiApi) -> StepControls:
@@ -208,6 +254,8 @@ def step_folder(gui: viser.GuiApi) -> StepControls:
         play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
         nxt = gui.add_button("Next", icon=viser.Icon.PLAYER_TRACK_NEXT)
         text = gui.add_html(step_html(""))
+        points = gui.add_html("", visible=False)
+        closed = gui.add_html("", visible=False)
         granularity = gui.add_dropdown(
             "Step by",
             tuple(GRANULARITY_LABELS.values()),
@@ -218,7 +266,9 @@ def step_folder(gui: viser.GuiApi) -> StepControls:
         speed = gui.add_slider("Play (steps/s)", min=0.5, max=20.0, step=0.5, initial_value=3.0)
         ghosts = gui.add_checkbox("Show ghosts", True, hint="Earlier iterations, fading out")
         count = gui.add_slider("Ghosts (max)", min=1, max=20, step=1, initial_value=6)
-    return StepControls(step, prev, play, nxt, text, granularity, speed, ghosts, count)
+    return StepControls(
+        step, prev, play, nxt, text, granularity, speed, ghosts, count, points, closed
+    )
 
 
 @dataclass
@@ -282,6 +332,8 @@ class SetupControls:
     method: viser.GuiDropdownHandle
     compare: viser.GuiCheckboxHandle
     paper_vs_beyond: viser.GuiCheckboxHandle
+    points: viser.GuiCheckboxHandle
+    closed: viser.GuiCheckboxHandle
     beyond: viser.GuiCheckboxHandle
 
 
@@ -308,13 +360,26 @@ def setup_folder(
             hint="The chosen method as the paper gives it and with Beyond the paper's stages, "
             "from the same start pose, side by side, stepped together",
         )
+        points = gui.add_checkbox(
+            "Point FABRIK beside",
+            settings.points,
+            hint="Original FABRIK (joint positions as points, no joint axes) drawn over DQ "
+            "FABRIK's arm from the same start, stepped together: why the paper needed the "
+            "axis-aware form",
+        )
+        closed = gui.add_checkbox(
+            "Closed-form solutions",
+            settings.closed,
+            hint="Every solution of the target pose by Paden-Kahan subproblems, where the arm "
+            "has a shoulder point and a spherical wrist (PUMA 560), drawn as faint arms",
+        )
         beyond = gui.add_checkbox(
             "Beyond the paper",
             settings.beyond,
             hint="FABRIK carries the target's whole frame through both stages, and a refine "
             "stage (damped least squares) closes the last part; off: the paper's method",
         )
-    return SetupControls(robot, info, method, compare, paper_vs_beyond, beyond)
+    return SetupControls(robot, info, method, compare, paper_vs_beyond, points, closed, beyond)
 
 
 @dataclass

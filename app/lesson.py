@@ -34,10 +34,13 @@ import numpy as np
 
 import dqfabrik
 from dqfabrik import dq
-from dqfabrik.options import DEFAULT, FIELDS, PAPER, CcdOrder, Options, Stage
+from dqfabrik.options import DEFAULT, FIELDS, PAPER, CcdOrder, Method, Options, Stage
+from dqfabrik.points import PointResult
 
+from .closedview import Closed, closed_solutions, closed_text
 from .diagnosis import Diagnosis, diagnose
 from .plot import PlotData, build_plot
+from .pointview import PointsShown, points_shown, points_text, solve_points
 from .poses import checked_pose
 from .targets import circle_targets, plane_normal, presets
 from .traceview import (
@@ -73,7 +76,9 @@ class Settings:
     paper's form and beyond the paper side by side (at most one of the two is on).
     ``start``: ``"arm"`` or ``"initial"`` (see :data:`START_CHOICES`). ``granularity``: one
     of :data:`GRANULARITIES`. ``ccd_order``: CCD's sweep, from the tip (the paper's) or from
-    the base.
+    the base. ``points``: original point FABRIK drawn over DQ FABRIK's arm, stepped together
+    (method FABRIK, no comparison). ``closed``: the target's closed-form solutions drawn as
+    faint arms, and which one each method ended at.
     """
 
     method: str = "fabrik"
@@ -88,6 +93,8 @@ class Settings:
     start: str = "arm"
     granularity: str = "stage"
     ccd_order: str = "tip-first"
+    points: bool = False
+    closed: bool = False
 
     def methods(self) -> tuple[str, ...]:
         """The arms to run, by key: the method; FABRIK and CCD (FABRIK first) when comparing;
@@ -156,7 +163,7 @@ def default_differences() -> str:
 # The panel's number fields and the options they show (units and ranges: dqfabrik.options
 # FIELDS). Numbers are range-checked here, on the server, whatever the page sent.
 _NUMBERS = {"tol_mm": "tol", "orientation_tol_deg": "orientation_tol", "max_iter": "max_iter"}
-_FLAGS = ("compare", "paper_vs_beyond", "limits", "orientation", "beyond")
+_FLAGS = ("compare", "paper_vs_beyond", "points", "closed", "limits", "orientation", "beyond")
 
 
 def display_value(settings: Settings, name: str) -> Any:
@@ -192,13 +199,15 @@ class Job:
 @dataclass(frozen=True)
 class Solved:
     """One method's answer to a job: the result (with its trace for lesson jobs), its time,
-    and for a lesson job that missed its target, why (:func:`app.diagnosis.diagnose`)."""
+    and for a lesson job that missed its target, why (:func:`app.diagnosis.diagnose`); with
+    point FABRIK on, its traced run from the same start (FABRIK's arm only)."""
 
     method: str
     result: dqfabrik.IKResult
     q0: np.ndarray
     ms: float
     diagnosis: Diagnosis = Diagnosis()
+    points: PointResult | None = None
 
 
 def run_job(chain: dqfabrik.Chain, job: Job, compiled: bool | None = None) -> dict[str, Solved]:
@@ -221,7 +230,11 @@ def run_job(chain: dqfabrik.Chain, job: Job, compiled: bool | None = None) -> di
         why = Diagnosis()
         if job.kind == "lesson" and not res.converged:  # the checks its reason names
             why = diagnose(chain, res, job.target, job.q0, options, compiled)
-        out[key] = Solved(key, res, job.q0, ms, why)
+        points = None
+        if job.kind == "lesson" and job.settings.points and key == Method.FABRIK.value:
+            s = job.settings
+            points = solve_points(chain, job.target, job.q0, s.tol, s.max_iter)
+        out[key] = Solved(key, res, job.q0, ms, why, points)
     return out
 
 
@@ -244,9 +257,13 @@ class Display:
         step, last_step: the step slider (rows in single mode, iterations in compare mode).
         text: what the step does (markdown). reasons: per method, why the target was not met
             ("" when it was). out_of_reach: draw the reach sphere.
-        plot: the error plot. offer: per method that failed in the paper's method where
+        plot: the error plot.         offer: per method that failed in the paper's method where
             Beyond the paper converges from the same start, its iterations (the panel offers
             the switch).
+        points: point FABRIK at this step (None when it is off); points_text, points_rows:
+            what the panel says of it (:func:`app.pointview.points_text`).
+        closed: the closed-form solutions (None when they are off); closed_text: what the
+            panel says of them (:func:`app.closedview.closed_text`).
     """
 
     following: bool
@@ -260,6 +277,11 @@ class Display:
     out_of_reach: bool
     plot: PlotData | None
     offer: dict[str, int] = dataclass_field(default_factory=dict)
+    points: PointsShown | None = None
+    points_text: str = ""
+    points_rows: list[list[str]] = dataclass_field(default_factory=list)
+    closed: Closed | None = None
+    closed_text: str = ""
 
 
 class Lesson:
@@ -291,6 +313,7 @@ class Lesson:
         self._arm_before = self.arm_q
         self.solved: dict[str, Solved] = {}
         self.views: dict[str, TraceView] = {}
+        self.closed: Closed | None = None
         self.step = 0
         self.home = dq.translation(chain.offsets[0])
         self.bound = 3.0 * (chain.reach + float(np.linalg.norm(self.home))) + 1.0
@@ -457,7 +480,8 @@ class Lesson:
                 raise ValueError(f"must be one of {', '.join(LESSON_METHODS)}")
             # The paper and beyond arms differ for FABRIK and CCD only.
             side = self.settings.paper_vs_beyond and value in METHODS
-            return replace(self.settings, method=value, paper_vs_beyond=side)
+            points = self.settings.points and value == Method.FABRIK.value
+            return replace(self.settings, method=value, paper_vs_beyond=side, points=points)
         for choice, options in (
             ("start", START_CHOICES),
             ("granularity", GRANULARITIES),
@@ -478,10 +502,16 @@ class Lesson:
                     f"Beyond the paper changes FABRIK and CCD only (refine and the folded "
                     f"passes): {METHOD_LABELS[new.method]} is the same either way"
                 )
+            if value and name == "points" and new.method != Method.FABRIK.value:
+                raise ValueError(
+                    "point FABRIK is drawn beside DQ FABRIK: choose FABRIK as the method first"
+                )
             if value and name == "compare":  # one comparison at a time
-                new = replace(new, paper_vs_beyond=False)
+                new = replace(new, paper_vs_beyond=False, points=False)
             elif value and name == "paper_vs_beyond":
-                new = replace(new, compare=False)
+                new = replace(new, compare=False, points=False)
+            elif value and name == "points":
+                new = replace(new, compare=False, paper_vs_beyond=False)
             return new
         raise ValueError(f"unknown setting {name!r}")
 
@@ -534,6 +564,10 @@ class Lesson:
             for m, s in solved.items()
         }  # fmt: skip
         self.arm_q = solved[job.settings.methods()[0]].result.q.copy()
+        s = job.settings
+        self.closed = (
+            closed_solutions(self.chain, job.target, s.orientation, s.limits) if s.closed else None
+        )
         self.follow_q = None
         self.step = self.last_step()
         if self._pending_step is not None:
@@ -639,9 +673,29 @@ class Lesson:
         offer = {} if self.settings.beyond else beyond_offer(self.solved)
         if self.settings.paper_vs_beyond:  # its beyond arm is on screen already
             offer = {}
+        shown, note, table = self._points(rows, last)
+        closed, closed_note = self.closed, ""
+        if closed is not None:
+            answers = {m: (s.q0, s.result.q, s.result.converged) for m, s in self.solved.items()}
+            closed_note = closed_text(closed, answers)
         return Display(
-            False, q, dict(self.views), rows, self.step, last, text, reasons, far, plot, offer
-        )
+            False, q, dict(self.views), rows, self.step, last, text, reasons, far, plot, offer,
+            shown, note, table, closed, closed_note,
+        )  # fmt: skip
+
+    def _points(self, rows: dict[str, int], last: int):
+        """Point FABRIK at the step shown: the iteration DQ FABRIK's row is in, and its own
+        last iteration at the last step (it may need more or fewer iterations)."""
+        solved = self.solved.get(Method.FABRIK.value)
+        if self.comparing or solved is None or solved.points is None:
+            return None, "", []
+        pr = solved.points
+        view = self.views[Method.FABRIK.value]
+        it = pr.iterations if self.step >= last else int(view.iteration[rows[Method.FABRIK.value]])
+        shown = points_shown(self.chain, pr, solved.q0, self.target, it)
+        res = solved.result
+        note, table = points_text(shown, res.iterations if res.converged else None)
+        return shown, note, table
 
     def _compare_text(self, rows: dict[str, int]) -> str:
         parts = []

@@ -11,7 +11,8 @@ them::
      "target": 4x4 numbers (base frame, m), "start_q": dof numbers (rad),
      "options": {"method", "orientation", "limits", "tol" (m), "orientation_tol" (rad),
                  "max_iter", "refine", "fold_orientation", "ccd_order", "ccd_aim", "seed"},
-     "app": {"compare": bool, "start": "arm" | "initial", "granularity": ...},
+     "app": {"compare": bool, "paper_vs_beyond": bool, "points": bool,
+             "closed": bool, "start": "arm" | "initial", "granularity": ...},
      "step": int, "demo": "" | "circle-10" | "circle-30"}
 
 The app's "Beyond the paper" is ``refine`` and ``fold_orientation`` together, so a file must
@@ -44,7 +45,7 @@ MAX_BYTES = 64_000
 DEMOS = ("", "circle-10", "circle-30")
 _CHOICES = {"method": LESSON_METHODS, "start": START_CHOICES, "granularity": GRANULARITIES,
             "ccd_order": CCD_ORDERS}  # fmt: skip
-APP_FIELDS = ("compare", "paper_vs_beyond", "start", "granularity")
+APP_FIELDS = ("compare", "paper_vs_beyond", "points", "closed", "start", "granularity")
 """The lesson's own fields beside the solver's options (version 2's ``"app"``)."""
 _APP_FIXED = {"ccd_aim": "least-squares", "seed": 0}
 """Options the app does not offer: a file must have these values."""
@@ -161,6 +162,9 @@ def _v2_settings(options: object, app: object) -> dict:
         raise ValueError("app fields compare and paper_vs_beyond cannot both be true")
     if clean.get("paper_vs_beyond") and opt.method not in ("fabrik", "ccd"):
         raise ValueError("app field paper_vs_beyond needs the method fabrik or ccd")
+    if clean.get("points") and (opt.method != "fabrik" or clean.get("compare")
+                                or clean.get("paper_vs_beyond")):  # fmt: skip
+        raise ValueError("app field points needs the method fabrik and no comparison")
     for name in ("method", "orientation", "limits", "tol", "orientation_tol", "max_iter",
                  "ccd_order"):  # fmt: skip
         clean[name] = getattr(opt, name)

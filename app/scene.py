@@ -14,8 +14,11 @@ import numpy as np
 import viser
 from viser.extras import ViserUrdf
 
+from dqfabrik.dq import rotation as dqfabrik_rotation
 from dqfabrik.dq import translation as dqfabrik_translation
 
+from .closedview import CLOSED_COLOR, Closed
+from .pointview import POINT_COLOR
 from .poses import pose_parts
 from .robot import Robot, load_urdf_with_meshes
 from .traceview import METHOD_COLORS, METHOD_LABELS, STAGE_COLORS, TraceView, ramp, stage_kind
@@ -516,6 +519,105 @@ class TrailLayer(_Layer):
         _hide_or_set(self.lines[method], len(segs), points=segs, colors=cols)
 
 
+class PointChainLayer(_Layer):
+    """Original point FABRIK's chain: its joint points (squares) and links (thin dark lines),
+    with its name at the tip."""
+
+    def __init__(self, target: Target, robot: Robot, name: str = "/points") -> None:
+        size = robot.size
+        n = robot.chain.dof
+        self.root = target.scene.add_frame(name, show_axes=False, visible=False)
+        self.lines = target.scene.add_line_segments(
+            f"{name}/links",
+            np.zeros((n, 2, 3)),
+            POINT_COLOR,
+            thickness=3.0,
+            thickness_units="screen",
+        )
+        self.joints = target.scene.add_point_cloud(
+            f"{name}/joints",
+            np.zeros((n + 1, 3)),
+            POINT_COLOR,
+            point_size=0.028 * size,
+            point_shape="square",
+            precision="float32",
+        )
+        self.label = target.scene.add_label(
+            f"{name}/label", "point FABRIK", position=(0.0, 0.0, 0.0), font_screen_scale=1.1
+        )
+
+    def draw(self, points: np.ndarray | None) -> None:
+        """The chain at ``points (dof + 1, 3)`` (base frame), or hidden for ``None``."""
+        if points is None:
+            self.root.visible = False
+            return
+        pts = np.asarray(points, dtype=np.float32)
+        self.lines.points = np.stack([pts[:-1], pts[1:]], axis=1)
+        self.joints.points = pts
+        self.label.position = tuple(float(x) for x in pts[-1])
+        self.root.visible = True
+
+
+class ClosedFormLayer(_Layer):
+    """The closed-form solutions of the target as faint copies of the robot (one batched-mesh
+    node per link, one instance per solution) with their numbers at the elbow."""
+
+    MAX = 8  # a 6R arm with a shoulder point and a spherical wrist has at most 8
+
+    def __init__(self, target: Target, robot: Robot, name: str = "/closed") -> None:
+        self.robot = robot
+        self.root = target.scene.add_frame(name, show_axes=False, visible=False)
+        one_wxyz = np.array([[1.0, 0.0, 0.0, 0.0]])
+        self.links = [
+            target.scene.add_batched_meshes_simple(
+                f"{name}/link_{i}",
+                vertices,
+                faces,
+                batched_wxyzs=one_wxyz,
+                batched_positions=np.zeros((1, 3)),
+                batched_colors=np.array([CLOSED_COLOR], dtype=np.uint8),
+                batched_opacities=np.ones(1),
+                opacity=0.22,
+                lod="off",
+                cast_shadow=False,
+                receive_shadow=False,
+            )
+            for i, (vertices, faces) in zip(robot.ghost_links, robot.ghost_meshes)
+        ]
+        self.labels = [
+            target.scene.add_label(f"{name}/n{k}", "", font_screen_scale=1.0, visible=False)
+            for k in range(self.MAX)
+        ]
+
+    def draw(self, closed: Closed | None) -> None:
+        """The solutions of ``closed``, or hidden for ``None`` or none to draw."""
+        if closed is None or len(closed.q) == 0:
+            self.root.visible = False
+            return
+        chain = self.robot.chain
+        poses = chain.link_poses(chain.frames(closed.q))  # (K, L, 8)
+        links = list(self.robot.ghost_links)
+        wxyz = np.swapaxes(dqfabrik_rotation(poses[:, links]), 0, 1)
+        pos = np.swapaxes(dqfabrik_translation(poses[:, links]), 0, 1)
+        k = len(closed.q)
+        for handle, w, p in zip(self.links, wxyz, pos):
+            handle.batched_wxyzs = w
+            handle.batched_positions = p
+            handle.batched_colors = np.broadcast_to(np.array(CLOSED_COLOR, np.uint8), (k, 3)).copy()
+            handle.batched_opacities = np.ones(k)
+        # Solutions that share an elbow share a label: "1, 2".
+        groups: dict[tuple, list[int]] = {}
+        for i, e in enumerate(closed.elbows):
+            groups.setdefault(tuple(np.round(e, 4)), []).append(i + 1)
+        for label, (where, numbers) in zip(self.labels, groups.items()):
+            label.text = ", ".join(str(n) for n in numbers)
+            label.position = where
+            label.visible = True
+        for label in self.labels[len(groups) :]:
+            label.visible = False
+        self.root.visible = True
+
+
 class ReachLayer(_Layer):
     """A translucent sphere of the arm's reach about its first joint, shown when a target lies
     beyond it."""
@@ -557,6 +659,7 @@ class ArmLayers(_Layer):
         self.robot = RobotLayer(target, robot, f"{prefix}/robot")
         self.ghosts = GhostLayer(target, robot, f"{prefix}/ghosts", method)
         self.step = StepLayer(target, robot, f"{prefix}/step")
+        self.points = PointChainLayer(target, robot, f"{prefix}/points")
         rgb = np.array(METHOD_COLORS[method], np.uint8)
         self.tip_path = target.scene.add_line_segments(
             f"{prefix}/tip_path",
@@ -611,7 +714,7 @@ class ArmLayers(_Layer):
         self.target.visible = True
 
     def remove(self) -> None:
-        for layer in (self.robot, self.ghosts, self.step):
+        for layer in (self.robot, self.ghosts, self.step, self.points):
             layer.remove()
         self.label.remove()
         self.tip_path.remove()

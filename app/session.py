@@ -52,6 +52,7 @@ from .robot import Robot, RobotSpec, load_robot
 from .scene import (
     ArmLayers,
     CameraView,
+    ClosedFormLayer,
     ReachLayer,
     TrailLayer,
     add_environment,
@@ -104,11 +105,12 @@ class _Scene:
     other: ArmLayers
     reach: ReachLayer
     trails: TrailLayer
+    closed: ClosedFormLayer
     gizmo: viser.TransformControlsHandle
     offset: np.ndarray
 
     def remove(self) -> None:
-        for layer in (self.main, self.other, self.reach, self.trails):
+        for layer in (self.main, self.other, self.reach, self.trails, self.closed):
             layer.remove()
         for node in (*self.env, self.gizmo):
             node.remove()
@@ -284,6 +286,8 @@ class Session:
             "orientation": sv.orientation,
             "compare": self.ui_setup.compare,
             "paper_vs_beyond": self.ui_setup.paper_vs_beyond,
+            "points": self.ui_setup.points,
+            "closed": self.ui_setup.closed,
             "beyond": self.ui_setup.beyond,
         }
         self._fields = fields
@@ -706,6 +710,7 @@ class Session:
                 other=other,
                 reach=ReachLayer(target, robot),
                 trails=TrailLayer(target, robot),
+                closed=ClosedFormLayer(target, robot),
                 gizmo=gizmo,
                 offset=offset,
             )
@@ -834,6 +839,13 @@ class Session:
             self.ui_joints.bars.content = joint_bars_html(lesson.chain, shown)
             if not lesson.teaching:
                 self._show_sliders(shown)
+            scene.other.points.draw(None)
+            scene.main.points.draw(None if d.points is None else d.points.points)
+            self.ui_steps.points.content = panel.points_html(d.points_text, d.points_rows)
+            self.ui_steps.points.visible = d.points is not None
+            scene.closed.draw(None if d.following else d.closed)
+            self.ui_steps.closed.content = panel.closed_html(d.closed_text)
+            self.ui_steps.closed.visible = bool(d.closed_text)
             if d.following:
                 for layers in (scene.main, scene.other):
                     layers.robot.update(shown)

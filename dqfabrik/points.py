@@ -10,6 +10,7 @@ the turn the point chain asks of it against the turn the joint can make.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -89,16 +90,23 @@ def point_fabrik(
 class JointMismatch:
     """Per joint, what the point chain asks of it and what it can do (base frame, rad).
 
+    The joints are fitted to the point chain from the base up: joint ``j`` is compared after
+    joints ``0 .. j - 1`` have made the part of their turns their axes allow (``fitted_q``),
+    so a turn a parent joint already made is not asked of its children again.
+
     Attributes:
         axis_angle: ``(dof,)`` the angle between the axis of the turn that would carry the
-            joint's link (its origin to the next point) from where the arm has it to where the
-            point chain puts it, and the joint's own axis: 0 when the joint could make that
-            turn by itself; NaN where the link has no length or does not turn.
-        turn: ``(dof,)`` that turn's angle.
+            joint's link (its origin to the next point) from where the fitted arm has it to
+            where the point chain puts it, and the joint's own axis: 0 when the joint could
+            make that turn by itself; NaN where the link has no length or need not turn.
+        turn: ``(dof,)`` that turn's angle (0 where the link already points the right way).
         reachable_turn: ``(dof,)`` the part the joint can make: the turn about its own axis
             between the link's two directions projected on the joint's plane.
-        needed_q: ``(dof,)`` the joint angle that projected turn asks for.
+        needed_q: ``(dof,)`` the joint angle that turn asks for.
         over_limit: ``(dof,)`` how far ``needed_q`` lies outside the joint's limits (0 inside).
+        fitted_q: ``(dof,)`` every joint at its ``needed_q`` (the limits not applied).
+        tip_gap: how far the fitted arm's tip is from the point chain's (m): what remains of
+            the point chain's answer that no turn of the real joints, made base first, gives.
     """
 
     axis_angle: np.ndarray
@@ -106,36 +114,49 @@ class JointMismatch:
     reachable_turn: np.ndarray
     needed_q: np.ndarray
     over_limit: np.ndarray
+    fitted_q: np.ndarray
+    tip_gap: float
 
 
 def joint_mismatch(chain: Chain, q: np.ndarray, points: np.ndarray) -> JointMismatch:
-    """How far the point chain ``points (dof + 1, 3)`` is from the arm at ``q (dof,)``, joint by
-    joint: each link's turn against its joint's axis, and the limit the joint would break."""
+    """How far the point chain ``points (dof + 1, 3)`` (base frame, m) is from what the arm,
+    starting at ``q (dof,)`` (rad), can do: joint by joint from the base, the turn each link
+    needs against its joint's axis, and the limit the joint would break."""
     q = chain.check_q(q, "q")
-    frames = chain.frames(q)
-    origins = dq.translation(frames)
-    axes = chain.axes_in_base(frames)
+    points = np.asarray(points, dtype=float)
     n = chain.dof
-    out = {k: np.full(n, np.nan) for k in ("axis_angle", "turn", "reachable_turn", "needed_q")}
+    if points.shape != (n + 1, 3) or not np.all(np.isfinite(points)):
+        raise DQFabrikError(f"points must be finite with shape ({n + 1}, 3), got {points.shape}")
+    out = {k: np.full(n, np.nan) for k in ("axis_angle", "reachable_turn")}
+    turn = np.zeros(n)
+    needed = q.copy()
     over = np.zeros(n)
+    fitted = q.copy()
     for j in range(n):
+        frames = chain.frames(fitted)  # the arm after the joints before j made their turns
+        origins = dq.translation(frames)
+        a = chain.axes_in_base(frames)[j]
         u = origins[j + 1] - origins[j]
         v = points[j + 1] - points[j]
         nu, nv = np.linalg.norm(u), np.linalg.norm(v)
-        if nu < 1e-9 or nv < 1e-9:
-            continue
-        u, v = u / nu, v / nv
-        w = np.cross(u, v)
-        sin, cos = np.linalg.norm(w), float(u @ v)
-        out["turn"][j] = np.arctan2(sin, cos)
-        if sin > 1e-9:
-            out["axis_angle"][j] = np.arccos(min(1.0, abs(float(w @ axes[j])) / sin))
-        a = axes[j]
-        pu, pv = u - (u @ a) * a, v - (v @ a) * a
-        if np.linalg.norm(pu) > 1e-9 and np.linalg.norm(pv) > 1e-9:
-            turn = np.arctan2(float(np.cross(pu, pv) @ a), float(pu @ pv))
-            out["reachable_turn"][j] = turn
-            out["needed_q"][j] = q[j] + turn
-            need = out["needed_q"][j]
-            over[j] = max(chain.lower[j] - need, need - chain.upper[j], 0.0)
-    return JointMismatch(**out, over_limit=over)
+        if nu > 1e-9 and nv > 1e-9:  # a link of no length (a spherical wrist's) has no turn
+            u, v = u / nu, v / nv
+            w = np.cross(u, v)
+            sin, cos = np.linalg.norm(w), float(u @ v)
+            turn[j] = np.arctan2(sin, cos)
+            if sin > 1e-9:
+                out["axis_angle"][j] = np.arccos(min(1.0, abs(float(w @ a)) / sin))
+            # The part the joint can make: the turn about its own axis between the link's
+            # two directions projected on the joint's plane (none when either lies along it).
+            pu, pv = u - (u @ a) * a, v - (v @ a) * a
+            if np.linalg.norm(pu) > 1e-9 and np.linalg.norm(pv) > 1e-9:
+                step = math.atan2(float(np.cross(pu, pv) @ a), float(pu @ pv))
+                out["reachable_turn"][j] = step
+                needed[j] = fitted[j] + step
+                fitted[j] = needed[j]
+        over[j] = max(chain.lower[j] - needed[j], needed[j] - chain.upper[j], 0.0)
+    gap = float(np.linalg.norm(dq.translation(chain.frames(fitted)[-1]) - points[-1]))
+    return JointMismatch(
+        axis_angle=out["axis_angle"], turn=turn, reachable_turn=out["reachable_turn"],
+        needed_q=needed, over_limit=over, fitted_q=fitted, tip_gap=gap,
+    )  # fmt: skip

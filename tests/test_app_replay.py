@@ -132,6 +132,8 @@ def test_version_1_files_still_open(puma):
         assert v2["app"] == {
             "compare": False,
             "paper_vs_beyond": False,
+            "points": False,
+            "closed": False,
             "start": "arm",
             "granularity": "iteration",
         }

@@ -14,7 +14,7 @@ from dqfabrik import Method, Stage, dq
 from dqfabrik.bench.verify import UrdfFK
 from dqfabrik.kernel import trace as ktrace
 from dqfabrik.points import joint_mismatch
-from tests.helpers import joint_samples
+from tests.helpers import ReferenceFK, joint_samples
 
 ARMS = ["puma560", "kuka_kr_z5", "kuka_kr_y5", "ur5", "iiwa7"]
 JACOBIAN = ["dls", "pseudo-inverse", "jacobian-transpose"]
@@ -125,6 +125,32 @@ def test_joint_mismatch_is_zero_for_a_turn_the_joint_can_make():
     m = joint_mismatch(chain, q, points)
     assert abs(m.axis_angle[1]) < 1e-9 and abs(m.reachable_turn[1] - 0.4) < 1e-9
     assert abs(m.needed_q[1] - q2[1]) < 1e-9 and m.over_limit[1] == 0
+    others = np.arange(chain.dof) != 1
+    np.testing.assert_allclose(m.turn[others], 0.0, atol=1e-9)
+    np.testing.assert_allclose(m.needed_q[others], q[others], atol=1e-9)
+    assert m.tip_gap < 1e-9
+
+
+def test_joint_mismatch_fits_a_planar_arm_exactly():
+    """A planar arm's joints can make any of its point chains: fitted base first, the joints
+    land on the angles that made the points (checked by yourdfpy's FK of them)."""
+    chain = dqfabrik.robots.load("planar3")
+    rng = np.random.default_rng(5)
+    fk = ReferenceFK(chain, dqfabrik.robots.path("planar3"))
+    for q2 in joint_samples(chain, rng, 20):
+        points = dq.translation(chain.frames(q2))
+        m = joint_mismatch(chain, chain.default_q(), points)
+        turned = np.isfinite(m.axis_angle)
+        np.testing.assert_allclose(m.axis_angle[turned], 0.0, atol=1e-7)
+        tip = fk.tip(m.fitted_q)
+        np.testing.assert_allclose(tip[:3, 3], points[-1], atol=1e-9)
+        assert m.tip_gap < 1e-9 and not m.over_limit.any()
+
+
+def test_joint_mismatch_refuses_points_of_the_wrong_shape():
+    chain = dqfabrik.robots.load("scara")
+    with pytest.raises(dqfabrik.DQFabrikError, match="points"):
+        joint_mismatch(chain, chain.default_q(), np.zeros((2, 3)))
 
 
 def test_joint_mismatch_names_the_axis_a_puma_shoulder_cannot_turn_about():
