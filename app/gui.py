@@ -188,6 +188,9 @@ def step_html(text: str) -> str:
     return f'<div id="{STEP_ID}" style="font-size:0.9em;line-height:1.45">{body}</div>'
 
 
+NO_THIRD = "none"
+"""The third arm's choice for no third arm."""
+
 CLOSED_ID = "dqf-closed"
 """The HTML id of the closed-form paragraph (browser tests read it)."""
 
@@ -331,10 +334,13 @@ class SetupControls:
     info: viser.GuiMarkdownHandle
     method: viser.GuiDropdownHandle
     compare: viser.GuiCheckboxHandle
+    compare_with: viser.GuiDropdownHandle
+    compare_third: viser.GuiDropdownHandle
     paper_vs_beyond: viser.GuiCheckboxHandle
     points: viser.GuiCheckboxHandle
     closed: viser.GuiCheckboxHandle
     beyond: viser.GuiCheckboxHandle
+    message: viser.GuiMarkdownHandle
 
 
 def setup_folder(
@@ -350,9 +356,22 @@ def setup_folder(
             initial_value=METHOD_LABELS[settings.method],
         )
         compare = gui.add_checkbox(
-            "Compare FABRIK and CCD",
+            "Compare methods",
             settings.compare,
-            hint="Both methods from the same start pose, side by side, stepped together",
+            hint="The method and one or two others from the same start pose, side by side, "
+            "stepped together by iteration",
+        )
+        compare_with = gui.add_dropdown(
+            "Compare with",
+            tuple(METHOD_LABELS[m] for m in LESSON_METHODS),
+            initial_value=METHOD_LABELS[settings.compare_with],
+            hint="The second arm, beside the first",
+        )
+        compare_third = gui.add_dropdown(
+            "Third arm",
+            (NO_THIRD,) + tuple(METHOD_LABELS[m] for m in LESSON_METHODS),
+            initial_value=METHOD_LABELS.get(settings.compare_third, NO_THIRD),
+            hint="A third method beside the other two, or none",
         )
         paper_vs_beyond = gui.add_checkbox(
             "Compare paper and beyond",
@@ -379,7 +398,11 @@ def setup_folder(
             hint="FABRIK carries the target's whole frame through both stages, and a refine "
             "stage (damped least squares) closes the last part; off: the paper's method",
         )
-    return SetupControls(robot, info, method, compare, paper_vs_beyond, points, closed, beyond)
+        message = gui.add_markdown("", visible=False)  # why a choice above was refused
+    return SetupControls(
+        robot, info, method, compare, compare_with, compare_third, paper_vs_beyond, points,
+        closed, beyond, message,
+    )  # fmt: skip
 
 
 @dataclass

@@ -17,7 +17,8 @@ What the events mean (the rules a class relies on):
   real convergence, never a re-solve of a target just solved.
 * A setting change re-runs the trace from that same start pose, so what changes on screen is
   the effect of the switch. A rejected value leaves the previous one in force, with a message.
-* Compare runs both methods from the same start pose and steps them together by iteration.
+* Compare runs two or three methods from the same start pose and steps them together by
+  iteration.
 * The lesson starts in the paper's method; "beyond the paper" switches on the folded
   orientation passes and the refine stage.
 """
@@ -72,8 +73,10 @@ class Settings:
 
     ``beyond``: beyond the paper: FABRIK's folded orientation passes and the refine stage
     (``fold_orientation=True, refine=True``); off, the paper's Algorithm 1 and 2 and DQ CCD.
-    ``compare``: FABRIK and CCD side by side; ``paper_vs_beyond``: the chosen method in the
-    paper's form and beyond the paper side by side (at most one of the two is on).
+    ``compare``: the chosen method and ``compare_with`` (and ``compare_third``, when not
+    ``""``) side by side, the chosen method at the gizmo; ``paper_vs_beyond``: the chosen
+    method in the paper's form and beyond the paper side by side (at most one of the two is
+    on).
     ``start``: ``"arm"`` or ``"initial"`` (see :data:`START_CHOICES`). ``granularity``: one
     of :data:`GRANULARITIES`. ``ccd_order``: CCD's sweep, from the tip (the paper's) or from
     the base. ``points``: original point FABRIK drawn over DQ FABRIK's arm, stepped together
@@ -83,6 +86,8 @@ class Settings:
 
     method: str = "fabrik"
     compare: bool = False
+    compare_with: str = "ccd"
+    compare_third: str = ""
     paper_vs_beyond: bool = False
     tol: float = 1e-3
     orientation_tol: float = math.radians(0.1)
@@ -97,11 +102,20 @@ class Settings:
     closed: bool = False
 
     def methods(self) -> tuple[str, ...]:
-        """The arms to run, by key: the method; FABRIK and CCD (FABRIK first) when comparing;
-        the method's paper and beyond arms (:func:`~app.traceview.arm_key`) side by side."""
+        """The arms to run, by key: the method; when comparing, the method and the one or two
+        it is compared with (distinct, the method first); the method's paper and beyond arms
+        (:func:`~app.traceview.arm_key`) side by side."""
         if self.paper_vs_beyond:
             return (arm_key(self.method, "paper"), arm_key(self.method, "beyond"))
-        return METHODS if self.compare else (self.method,)
+        if not self.compare:
+            return (self.method,)
+        out = [self.method]
+        for m in (self.compare_with, self.compare_third):
+            if m and m not in out:
+                out.append(m)
+        if len(out) == 1:  # compared with itself: the paper's other method
+            out.append(next(m for m in METHODS if m != self.method))
+        return tuple(out)
 
     @property
     def comparing(self) -> bool:
@@ -479,9 +493,31 @@ class Lesson:
             if value not in LESSON_METHODS:
                 raise ValueError(f"must be one of {', '.join(LESSON_METHODS)}")
             # The paper and beyond arms differ for FABRIK and CCD only.
-            side = self.settings.paper_vs_beyond and value in METHODS
-            points = self.settings.points and value == Method.FABRIK.value
-            return replace(self.settings, method=value, paper_vs_beyond=side, points=points)
+            old = self.settings
+            side = old.paper_vs_beyond and value in METHODS
+            points = old.points and value == Method.FABRIK.value
+            # The arm that had the new method takes the old one: the compared set stays.
+            other = old.method if old.compare_with == value else old.compare_with
+            third = old.method if old.compare_third == value else old.compare_third
+            return replace(
+                old, method=value, paper_vs_beyond=side, points=points, compare_with=other,
+                compare_third=third,
+            )  # fmt: skip
+        if name in ("compare_with", "compare_third"):
+            allowed = LESSON_METHODS if name == "compare_with" else ("",) + LESSON_METHODS
+            if value not in allowed:
+                raise ValueError(f"must be one of {', '.join(m or 'none' for m in allowed)}")
+            s = self.settings
+            taken = {s.method: "the method", s.compare_with: "compared already"}
+            if name == "compare_third":
+                taken[s.compare_with] = "compared already"
+            else:
+                taken.pop(s.compare_with)
+                if s.compare_third:
+                    taken[s.compare_third] = "the third arm already"
+            if value in taken:
+                raise ValueError(f"{METHOD_LABELS[value]} is {taken[value]}")
+            return replace(s, **{name: value})
         for choice, options in (
             ("start", START_CHOICES),
             ("granularity", GRANULARITIES),
@@ -707,12 +743,13 @@ class Lesson:
             else:
                 state = v.stage_title(k)
             parts.append(f"**{METHOD_LABELS[m]}**: {state}, {v.error_text(k)}")
-        head = f"**Iteration {self.step}/{self.last_step()}** (both from the same start pose). "
+        every = "both" if len(self.views) == 2 else f"all {len(self.views)}"
+        head = f"**Iteration {self.step}/{self.last_step()}** ({every} from the same start pose). "
         tail = ""
         if self.settings.granularity != "iteration":
             unit = "stage" if self.settings.granularity == "stage" else "joint turn"
             tail = (
-                f" (Compare steps both methods by whole iterations: stepping by {unit} "
+                f" (Compare steps {every} methods by whole iterations: stepping by {unit} "
                 "applies when one method is shown.)"
             )
         return head + " | ".join(parts) + "." + tail

@@ -11,7 +11,8 @@ them::
      "target": 4x4 numbers (base frame, m), "start_q": dof numbers (rad),
      "options": {"method", "orientation", "limits", "tol" (m), "orientation_tol" (rad),
                  "max_iter", "refine", "fold_orientation", "ccd_order", "ccd_aim", "seed"},
-     "app": {"compare": bool, "paper_vs_beyond": bool, "points": bool,
+     "app": {"compare": bool, "compare_with": method, "compare_third": "" | method,
+             "paper_vs_beyond": bool, "points": bool,
              "closed": bool, "start": "arm" | "initial", "granularity": ...},
      "step": int, "demo": "" | "circle-10" | "circle-30"}
 
@@ -44,8 +45,10 @@ MAX_BYTES = 64_000
 """A lesson file is a few hundred bytes; anything larger is refused unread."""
 DEMOS = ("", "circle-10", "circle-30")
 _CHOICES = {"method": LESSON_METHODS, "start": START_CHOICES, "granularity": GRANULARITIES,
-            "ccd_order": CCD_ORDERS}  # fmt: skip
-APP_FIELDS = ("compare", "paper_vs_beyond", "points", "closed", "start", "granularity")
+            "ccd_order": CCD_ORDERS, "compare_with": LESSON_METHODS,
+            "compare_third": ("",) + LESSON_METHODS}  # fmt: skip
+APP_FIELDS = ("compare", "compare_with", "compare_third", "paper_vs_beyond", "points", "closed",
+              "start", "granularity")  # fmt: skip
 """The lesson's own fields beside the solver's options (version 2's ``"app"``)."""
 _APP_FIXED = {"ccd_aim": "least-squares", "seed": 0}
 """Options the app does not offer: a file must have these values."""

@@ -72,6 +72,9 @@ CIRCLE_PAUSE = 0.15
 """Seconds between two circle points, so the demo can be watched."""
 COMPARE_GAP = 1.3
 """The compare arm stands this many robot sizes to the right of the main one."""
+SETUP_NAMES = ("method", "compare", "compare_with", "compare_third", "paper_vs_beyond", "points",
+               "closed", "beyond")  # fmt: skip
+"""The settings of the Robot and method folder: a refusal is said under them."""
 TYPED = {"tol_mm": "tol", "orientation_tol_deg": "orientation_tol", "max_iter": "max_iter"}
 """The settings a person types (panel name: option), committed by :mod:`app.fields` (Enter,
 leaving the field, a pause)."""
@@ -103,6 +106,7 @@ class _Scene:
     env: list
     main: ArmLayers
     other: ArmLayers
+    third: ArmLayers
     reach: ReachLayer
     trails: TrailLayer
     closed: ClosedFormLayer
@@ -110,7 +114,7 @@ class _Scene:
     offset: np.ndarray
 
     def remove(self) -> None:
-        for layer in (self.main, self.other, self.reach, self.trails, self.closed):
+        for layer in (self.main, self.other, self.third, self.reach, self.trails, self.closed):
             layer.remove()
         for node in (*self.env, self.gizmo):
             node.remove()
@@ -294,6 +298,8 @@ class Session:
         self._widgets = {
             **fields,
             "method": self.ui_setup.method,
+            "compare_with": self.ui_setup.compare_with,
+            "compare_third": self.ui_setup.compare_third,
             "start": sv.start,
             "granularity": st.granularity,
             "ccd_order": sv.ccd_order,
@@ -306,6 +312,14 @@ class Session:
             )
         choices = {
             "method": (self.ui_setup.method, {METHOD_LABELS[m]: m for m in LESSON_METHODS}),
+            "compare_with": (
+                self.ui_setup.compare_with,
+                {METHOD_LABELS[m]: m for m in LESSON_METHODS},
+            ),
+            "compare_third": (
+                self.ui_setup.compare_third,
+                {panel.NO_THIRD: "", **{METHOD_LABELS[m]: m for m in LESSON_METHODS}},
+            ),
             "start": (sv.start, _inverse(panel.START_LABELS)),
             "granularity": (st.granularity, _inverse(panel.GRANULARITY_LABELS)),
             "ccd_order": (sv.ccd_order, _inverse(panel.CCD_ORDER_LABELS)),
@@ -365,9 +379,11 @@ class Session:
                 return False
             if self._writing == name:
                 return True  # the field showing the kept value again, not a user's edit
-            was_compare = lesson.settings.comparing
+            was_arms = lesson.settings.methods()
             change = lesson.change(name, value)
             note = self.ui_solver.messages.get(name)
+            if note is None and name in SETUP_NAMES:
+                note = self.ui_setup.message
             if note is not None:
                 note.content = "" if change.accepted else _refusal(lesson, name, value, change)
                 self._kept[name] = display_value(lesson.settings, name)
@@ -375,11 +391,13 @@ class Session:
             if not change.accepted and name in self._fields:
                 kept = display_value(lesson.settings, name)
                 self._show_setting(name, kept)
+            if not change.accepted and name in self._choices:
+                self._show_setting(name, self._choice_label(name))
             if change.job is not None:
                 self._submit(change.job)  # under the lock, with the setting it runs
             if change.accepted:
                 self._sync_settings()
-                if lesson.settings.comparing != was_compare:
+                if len(lesson.settings.methods()) != len(was_arms):
                     self._frame_camera()
         return change.accepted
 
@@ -686,7 +704,8 @@ class Session:
             offset = self._compare_offset(robot)
             main = ArmLayers(target, robot, lesson.settings.methods()[0])
             other = ArmLayers(target, robot, "ccd", "/compare", offset)
-            other.visible = False
+            third = ArmLayers(target, robot, "dls", "/compare3", 2 * offset)
+            other.visible = third.visible = False
             env = add_environment(target, robot)
             wxyz, pos = pose_parts(lesson.target)
             planar = lesson.planar
@@ -708,6 +727,7 @@ class Session:
                 env=env,
                 main=main,
                 other=other,
+                third=third,
                 reach=ReachLayer(target, robot),
                 trails=TrailLayer(target, robot),
                 closed=ClosedFormLayer(target, robot),
@@ -826,12 +846,15 @@ class Session:
         with self.target.atomic():
             scene.main.set_method(methods[0])
             comparing = len(methods) > 1
-            if comparing:
-                scene.other.set_method(methods[1])
-            scene.other.visible = comparing
+            arms = (scene.main, scene.other, scene.third)
             scene.main.label.visible = comparing
-            scene.other.label.visible = comparing
-            scene.other.show_target(lesson.target if comparing else None)
+            for i, layers in enumerate(arms[1:], start=1):
+                on = i < len(methods)
+                if on:
+                    layers.set_method(methods[i])
+                layers.visible = on
+                layers.label.visible = on
+                layers.show_target(lesson.target if on else None)
             self.ui_steps.text.content = panel.step_html(d.text)
             if self.ui_lesson.projector.value:  # the caption in the step panel
                 self.ui_projector.caption.content = panel.caption_html(_caption(d))
@@ -840,6 +863,7 @@ class Session:
             if not lesson.teaching:
                 self._show_sliders(shown)
             scene.other.points.draw(None)
+            scene.third.points.draw(None)
             scene.main.points.draw(None if d.points is None else d.points.points)
             self.ui_steps.points.content = panel.points_html(d.points_text, d.points_rows)
             self.ui_steps.points.visible = d.points is not None
@@ -847,7 +871,7 @@ class Session:
             self.ui_steps.closed.content = panel.closed_html(d.closed_text)
             self.ui_steps.closed.visible = bool(d.closed_text)
             if d.following:
-                for layers in (scene.main, scene.other):
+                for layers in arms:
                     layers.robot.update(shown)
                     layers.robot.show_moving(True)
                     layers.ghosts.hide()
@@ -855,7 +879,7 @@ class Session:
                     layers.tip_path.visible = False
                 scene.reach.visible = False
                 return
-            pairs = [(scene.main, methods[0])] + ([(scene.other, methods[1])] if comparing else [])
+            pairs = list(zip(arms, methods))
             stepping = d.step < d.last_step
             for layers, m in pairs:
                 view, k = d.views[m], d.rows[m]
@@ -980,9 +1004,16 @@ class Session:
         for name, note in self.ui_solver.messages.items():
             if note.visible and self._kept.get(name) != display_value(settings, name):
                 note.visible = False  # "kept ..." is no longer the value in force
-        for name, labels in self._choices.items():
-            label = next(k for k, v in labels.items() if v == getattr(settings, name))
-            self._show_setting(name, label)
+        for name in self._choices:
+            self._show_setting(name, self._choice_label(name))
+        compare = settings.compare
+        self.ui_setup.compare_with.visible = compare
+        self.ui_setup.compare_third.visible = compare
+
+    def _choice_label(self, name: str) -> str:
+        """The label of choice ``name``'s value in force."""
+        value = getattr(self.lesson.settings, name)
+        return next(k for k, v in self._choices[name].items() if v == value)
 
     def _show_setting(self, name: str, value: object) -> None:
         """Write ``value`` into setting ``name``'s widget; its callback (which fires at once,
@@ -1035,13 +1066,12 @@ class Session:
 
 def lesson_camera(robot: Robot, lesson: Lesson, offset: np.ndarray, aspect: float) -> CameraView:
     """The camera for ``lesson``: the arm at the initial and the start pose, its presets and
-    the lesson's target; in compare mode CCD's arm and target copy too (``offset`` to the
-    side); top-down for a planar arm."""
+    the lesson's target; in compare mode the other arms and their target copies too (each
+    ``offset`` further to the side); top-down for a planar arm."""
     targets = [lesson.presets[k] for k in ("near", "mid", "far")] + [lesson.target]
     start = dq.translation(lesson.chain.frames(lesson.start_q()))  # where the steps begin
     points = np.concatenate([arm_points(robot, targets, lesson.planar), start])
-    if lesson.settings.comparing:
-        points = np.concatenate([points, points + offset])
+    points = np.concatenate([points + i * offset for i in range(len(lesson.settings.methods()))])
     return frame_points(points, top=lesson.planar is not None, aspect=aspect)
 
 

@@ -40,8 +40,12 @@ NAMED = (
     "Step by",
     "CCD sweep",
     "Target kind",
-    "Compare FABRIK and CCD",
+    "Compare methods",
+    "Compare with",
+    "Third arm",
     "Compare paper and beyond",
+    "Point FABRIK beside",
+    "Closed-form solutions",
     "Beyond the paper",
     "Joint limits",
     "Show ghosts",
@@ -200,7 +204,7 @@ def test_page_values_pass(app, caplog):
     w = _widgets(s)
     good = {
         "Method": "CCD",
-        "Compare FABRIK and CCD": True,
+        "Compare methods": True,
         "Tolerance (mm)": 2,
         "Max iterations": 150.0,
         "Ghosts (max)": 20,

@@ -131,6 +131,8 @@ def test_version_1_files_still_open(puma):
         assert v2["options"] == opt.to_dict()
         assert v2["app"] == {
             "compare": False,
+            "compare_with": "ccd",
+            "compare_third": "",
             "paper_vs_beyond": False,
             "points": False,
             "closed": False,

@@ -349,7 +349,7 @@ def test_gui_shows_methods_and_iteration_controls(tab: Tab):
     assert page.locator(f"[id='{s.ui_steps.step._impl.uuid}'] [role=slider]").count() == 1
     for name in ("Prev", "Play", "Next", "Snap to end effector", "Near base", "Far"):
         assert page.get_by_role("button", name=name).count() >= 1, name
-    assert page.get_by_text("Compare FABRIK and CCD").count() == 1
+    assert page.get_by_text("Compare methods").count() == 1
     assert page.get_by_text("Beyond the paper", exact=True).count() == 1
     assert page.get_by_text("Drag the gizmo").count() == 1  # what to do, on first load
     assert page.get_by_text("backward reaching").count() >= 1  # the colour key
