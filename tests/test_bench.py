@@ -140,6 +140,25 @@ def test_table1_reports_default_settings_arms_and_near_base(table1):
     assert len(bins["fabrik_mean_iterations"]) == len(bins["edges_m"]) - 1
 
 
+def test_table1_measures_the_jacobian_methods_in_the_default_settings(table1):
+    """The Jacobian methods the paper names get Table 1's figures beside FABRIK and CCD, once
+    (in the default settings: the paper's stages change nothing of theirs), on the SCARA and
+    on the arms, and the printed tables show them."""
+    data, _ = table1
+    jac = ("dls", "pseudo-inverse", "jacobian-transpose")
+    assert list(data["default_settings"]) == ["fabrik", "ccd", *jac]
+    for method in jac:
+        row = data["default_settings"][method]
+        assert 0.0 <= row["success_rate"] <= 1.0 and row["mean_iterations"] >= 1
+    for arm in data["arms"].values():
+        for key, block in arm["rows"].items():
+            want = ["fabrik", "ccd"] + (list(jac) if key.endswith("/default") else [])
+            assert list(block) == want, key
+    text = experiments.format_table1(data)
+    for label in ("DLS", "Pseudo-inverse", "Jacobian transpose"):
+        assert label in text
+
+
 def test_table1_text_names_both_timings_and_the_machine(table1):
     """The printed table shows the paper's rows, says which timing is which, names the machine."""
     data, _ = table1

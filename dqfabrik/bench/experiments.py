@@ -14,7 +14,7 @@ import numpy as np
 from .. import dq, robots
 from .peers import IkpySolver, ikpy_missing
 from .report import Progress, format_table, machine_info, machine_line
-from .runner import SETTINGS, Run, run_batch, run_each, summarize
+from .runner import JACOBIAN_METHODS, SETTINGS, Run, methods_for, run_batch, run_each, summarize
 from .targets import arm_targets, scara_database
 from .verify import UrdfFK
 
@@ -34,6 +34,15 @@ ARM_ORIENTATION_TOL = 1e-3  # rad
 TABLE1_ARMS = ("puma560", "iiwa7")
 MODEL_ARMS = ("kuka_kr_z5", "kuka_kr_y5", "puma560")
 PEER_ARMS = ("puma560", "kuka_kr_z5", "kuka_kr_y5", "ur5", "iiwa7")
+TABLE1_LABELS = {
+    "fabrik": "DQ FABRIK",
+    "ccd": "DQ CCD",
+    "dls": "DLS",
+    "pseudo-inverse": "Pseudo-inverse",
+    "jacobian-transpose": "Jacobian transpose",
+}
+"""The methods of Table 1's rows: the paper's two, then (default settings) the Jacobian methods
+it names."""
 
 PAPER_TABLE1 = {
     "fabrik": {
@@ -172,7 +181,15 @@ def run_table1(
     rows: dict[str, dict] = {"paper": {}, "default": {}}
     raw_runs: dict[str, Run] = {}
     timed_idx = _subset(n, max(50, n // 10))
-    for method in ("fabrik", "ccd"):
+    for method in methods_for("default"):
+        if method in JACOBIAN_METHODS:  # the paper's stages change nothing of theirs
+            bar = _progress(len(timed_idx), f"table1 scara {method} (solve subset)", progress)
+            dflt = run_batch(chain, targets, method=method, tol=SCARA_TOL)
+            timed = run_each(chain, targets[timed_idx], method=method, tol=SCARA_TOL, progress=bar)
+            bar.close()
+            check = fk.check(dflt.q, targets, tol=SCARA_TOL)
+            rows["default"][method] = summarize(dflt, check, timed)
+            continue
         bar = _progress(n, f"table1 scara {method} paper (solve)", progress)
         run = run_each(chain, targets, method=method, tol=SCARA_TOL, progress=bar, **paper)
         bar.close()
@@ -250,7 +267,7 @@ def _table1_arm(name: str, n: int, k: int, seed: int, progress: bool) -> dict:
     for kind in ("position", "pose"):
         targets = tg.positions if kind == "position" else tg.poses
         for setting, opts in SETTINGS.items():
-            for method in ("fabrik", "ccd"):
+            for method in methods_for(setting):
                 label = f"table1 {name} {kind} {setting} {method}"
                 bar = _progress(len(timed_idx) + 1, label, progress)
                 batch = run_batch(
@@ -300,7 +317,10 @@ def format_table1(data: dict) -> str:
     ]
     rows = []
     for setting, block in (("paper", data), ("default", data["default_settings"])):
-        for method, label in (("fabrik", "DQ FABRIK"), ("ccd", "DQ CCD")):
+        for method in methods_for(setting):
+            if method not in block:  # a file written before the Jacobian methods were measured
+                continue
+            label = TABLE1_LABELS[method]
             r = block[method]
             rows.append(
                 [
@@ -374,8 +394,8 @@ def format_table1(data: dict) -> str:
         arm_rows = []
         for key, block in arm["rows"].items():
             kind, setting = key.split("/")
-            for method, label in (("fabrik", "FABRIK"), ("ccd", "CCD")):
-                r = block[method]
+            for method, r in block.items():
+                label = TABLE1_LABELS[method].removeprefix("DQ ")
                 arm_rows.append(
                     [
                         f"{kind} {setting}",

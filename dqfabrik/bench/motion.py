@@ -4,7 +4,9 @@ The paper: FABRIK "provided smooth poses in each iteration and does not cause an
 movement", CCD "tend[s] to produce an excessive movement at the beginning" (Figure 5). For
 every solve the figures of :mod:`dqfabrik.motion` (joint travel per iteration, the largest
 single-iteration change of any joint, joint travel over the direct joint distance, the tip's
-path over the straight line to the target) are taken from its trace, for FABRIK and CCD:
+path over the straight line to the target) are taken from its trace, for FABRIK and CCD, and
+for the Jacobian methods the paper names (DLS, pseudo-inverse, Jacobian transpose; in the
+default settings only: the paper's stages change FABRIK and CCD alone):
 
 * on Table 1's SCARA database (position only, tolerance 0.01 m, q0 = zeros);
 * on puma560, kuka_kr_z5, ur5 and iiwa7, FK targets of random joints (position only and full
@@ -22,9 +24,8 @@ import numpy as np
 
 from .. import robots, solve
 from ..motion import Motion, motion, summarize_motions
-from ..options import Method
 from .report import Progress, format_table, machine_info, machine_line
-from .runner import SETTINGS
+from .runner import SETTINGS, methods_for
 from .targets import arm_targets, scara_database
 from .verify import UrdfFK
 
@@ -34,7 +35,8 @@ MOTION_ARMS = ("puma560", "kuka_kr_z5", "ur5", "iiwa7")
 SCARA_TOL = 0.01  # m
 ARM_TOL = 1e-3  # m
 ARM_ORIENTATION_TOL = 1e-3  # rad
-METHODS = (Method.FABRIK.value, Method.CCD.value)  # the two the paper compares
+LABELS = {"fabrik": "FABRIK", "ccd": "CCD", "dls": "DLS", "pseudo-inverse": "Pseudo-inverse",
+          "jacobian-transpose": "Jacobian transpose"}  # fmt: skip
 
 
 class _Quiet:
@@ -94,7 +96,7 @@ def run_motion(
     for setting, opts in SETTINGS.items():
         key = f"scara/position/{setting}"
         blocks[key], raw[key] = {}, {}
-        for method in METHODS:
+        for method in methods_for(setting):
             label = f"motion scara {setting} {method}"
             ms, summary = _solve_all(
                 chain, fk, db.positions, method, opts, SCARA_TOL, label, progress
@@ -109,7 +111,7 @@ def run_motion(
             for setting, opts in SETTINGS.items():
                 key = f"{name}/{kind}/{setting}"
                 blocks[key], raw[key] = {}, {}
-                for method in METHODS:
+                for method in methods_for(setting):
                     label = f"motion {name} {kind} {setting} {method}"
                     ms, summary = _solve_all(
                         arm, arm_fk, targets, method, opts, ARM_TOL, label, progress
@@ -163,7 +165,8 @@ def _fmt(x, spec: str = ".2f") -> str:
 
 
 def format_motion(data: dict) -> str:
-    """One row per robot / targets / settings with FABRIK's and CCD's figures side by side."""
+    """One row per robot / targets / settings and method (FABRIK, CCD, then the Jacobian
+    methods in the default settings)."""
     head = [
         "robot / targets / settings",
         "method",
@@ -181,8 +184,8 @@ def format_motion(data: dict) -> str:
     ]
     rows = []
     for key, block in data["rows"].items():
-        for method, label in (("fabrik", "FABRIK"), ("ccd", "CCD")):
-            r = block[method]
+        for method, r in block.items():
+            label = LABELS[method]
             if not r.get("moving_solves"):
                 continue
             rows.append(

@@ -23,7 +23,7 @@ import numpy as np
 
 from .. import solve, solve_batch, warmup
 from ..chain import Chain
-from ..options import PRESETS
+from ..options import PRESETS, Method
 from .report import Progress
 from .verify import Check
 
@@ -35,6 +35,16 @@ SETTINGS: dict[str, dict] = {
 }
 """The presets' stages beyond the paper by name (:data:`dqfabrik.options.PRESETS`): the paper's
 method alone, and the library's default."""
+PAPER_METHODS = (Method.FABRIK.value, Method.CCD.value)
+"""The two methods the paper compares."""
+JACOBIAN_METHODS = (Method.DLS.value, Method.PSEUDO_INVERSE.value, Method.JACOBIAN_TRANSPOSE.value)
+"""The Jacobian methods the paper names beside them."""
+
+
+def methods_for(setting: str) -> tuple[str, ...]:
+    """The methods measured in ``setting``: the Jacobian methods once, in the default (the
+    paper's stages change FABRIK and CCD alone)."""
+    return PAPER_METHODS + (JACOBIAN_METHODS if setting == "default" else ())
 
 
 @dataclass
