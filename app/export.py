@@ -28,7 +28,7 @@ import viser
 
 from .lessons import builtin_lessons, loads
 from .robot import shipped_specs
-from .session import Session
+from .session import PICTURE_SIZE, Session
 
 __all__ = [
     "NotebookView",
@@ -38,6 +38,7 @@ __all__ = [
     "main",
     "make_lesson",
     "record",
+    "save_picture",
     "save_plot",
     "show",
 ]
@@ -54,6 +55,7 @@ class Recording:
     title: str
     steps: int
     seconds: float
+    step: int = 0  # the first step it shows
 
     @property
     def size(self) -> int:
@@ -180,9 +182,11 @@ def record(
     step_seconds: float = 0.8,
     steps: str = "all",
     dark: bool = False,
+    at_step: int | None = None,
 ) -> Recording:
     """Play the checked lesson ``saved`` (:func:`lesson_from`, :func:`app.lessons.loads`)
-    into a self-contained HTML page (see the module)."""
+    into a self-contained HTML page (see the module). ``at_step``: only that step of the
+    slider (clamped), a still picture."""
     if steps not in STEP_CHOICES:
         raise ValueError(f"steps must be one of {', '.join(STEP_CHOICES)}, got {steps!r}")
     if not 0.05 <= step_seconds <= 60:
@@ -201,6 +205,8 @@ def record(
         session.drain()
         lesson = session.lesson
         shown = _steps(lesson, steps)
+        if at_step is not None:
+            shown = [min(max(int(at_step), 0), lesson.last_step())]
         caption = server.scene.add_label(
             "/caption",
             "",
@@ -221,7 +227,81 @@ def record(
             session.close()
         with contextlib.redirect_stdout(io.StringIO()):
             server.stop()
-    return Recording(html, saved.get("title", ""), len(shown), step_seconds * len(shown))
+    return Recording(html, saved.get("title", ""), len(shown), step_seconds * len(shown), shown[0])
+
+
+CHROMIUM = Path("/usr/bin/chromium")
+"""The browser that draws a picture of the 3D view (Debian's chromium; else playwright's)."""
+
+
+def save_picture(
+    saved: dict,
+    path: str | Path,
+    *,
+    step: int | None = None,
+    size: tuple[int, int] = PICTURE_SIZE,
+    dark: bool = False,
+) -> tuple[Path, int]:
+    """A PNG of the lesson's 3D view at ``step`` (default the lesson's own step; clamped) for
+    slides: the still recording of that step, drawn by headless chromium from disk with every
+    request outside the file refused. Returns the file and the step drawn. Needs playwright
+    and a chromium (``apt-get install chromium``)."""
+    import tempfile
+    import time
+
+    path = Path(path)
+    if path.suffix.lower() != ".png":
+        raise ValueError(
+            f"a picture of the 3D view is written as .png, not {path.suffix or 'none'}"
+        )
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        raise ValueError(
+            "a picture of the 3D view needs playwright (pip install playwright) and chromium "
+            "(apt-get install chromium)"
+        ) from None
+    rec = record(saved, at_step=saved.get("step", 0) if step is None else step, dark=dark)
+    with tempfile.TemporaryDirectory() as tmp:
+        page_file = Path(tmp) / "still.html"
+        page_file.write_text(rec.html, encoding="utf-8")
+        with sync_playwright() as p:
+            kwargs = {"executable_path": str(CHROMIUM)} if CHROMIUM.exists() else {}
+            try:
+                browser = p.chromium.launch(headless=True, args=["--no-sandbox"], **kwargs)
+            except Exception as exc:  # noqa: BLE001 - no browser to draw with: say so
+                raise ValueError(
+                    f"no chromium to draw the picture with ({type(exc).__name__}): apt-get "
+                    "install chromium"
+                ) from None
+            try:
+                context = browser.new_context(viewport={"width": size[0], "height": size[1]})
+                context.route(
+                    "**/*",
+                    lambda r: (
+                        r.continue_()
+                        if r.request.url.startswith(("file://", "data:", "blob:"))
+                        else r.abort()
+                    ),
+                )
+                page = context.new_page()
+                page.goto(page_file.as_uri())
+                # viser's notices (software WebGL in a headless browser) are no part of a slide.
+                page.add_style_tag(content="[class*='Notification'] { display: none !important; }")
+                canvas = page.locator("canvas").first
+                canvas.wait_for(timeout=90_000)
+                # A still page: drawn once its pictures stop changing (meshes, then shadows).
+                last, end = b"", time.monotonic() + 60.0
+                while time.monotonic() < end:
+                    time.sleep(0.5)
+                    shot = canvas.screenshot()
+                    if shot == last:
+                        break
+                    last = shot
+                path.write_bytes(last)
+            finally:
+                browser.close()
+    return path, rec.step
 
 
 @dataclass(frozen=True)
@@ -264,6 +344,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--dark", action="store_true", help="dark colours")
     parser.add_argument("--plot", metavar="PATH",
                         help="also write the error plot as a picture (.png or .svg)")  # fmt: skip
+    parser.add_argument("--picture", metavar="PATH",
+                        help="also write the 3D view at --at-step as a PNG (chromium)")  # fmt: skip
+    parser.add_argument("--at-step", type=int, default=None, metavar="K",
+                        help="the step of --picture (default: the lesson's own step)")  # fmt: skip
     args = parser.parse_args(argv)
     if args.list:
         for title in builtin_lessons():
@@ -284,6 +368,12 @@ def main(argv: list[str] | None = None) -> int:
             print(f"wrote {save_plot(saved, args.plot)}: the error plot")
         except ValueError as exc:
             parser.error(str(exc))
+    if args.picture:
+        try:
+            out, k = save_picture(saved, args.picture, step=args.at_step, dark=args.dark)
+        except ValueError as exc:
+            parser.error(str(exc))
+        print(f"wrote {out}: the 3D view at step {k}")
     return 0
 
 

@@ -516,6 +516,8 @@ class LessonsControls:
     save: viser.GuiButtonHandle
     upload: viser.GuiUploadButtonHandle
     export: viser.GuiButtonHandle
+    picture: viser.GuiButtonHandle
+    plot_picture: viser.GuiButtonHandle
 
 
 def lessons_folder(gui: viser.GuiApi, titles: list[str]) -> LessonsControls:
@@ -536,7 +538,15 @@ def lessons_folder(gui: viser.GuiApi, titles: list[str]) -> LessonsControls:
             hint="One page that plays this lesson's steps from disk, with no server and no "
             "network (python -m app export)",
         )  # fmt: skip
-    return LessonsControls(choice, open_, note, save, upload, export)
+        picture = gui.add_button(
+            "Picture of the 3D view (PNG)", icon=viser.Icon.PHOTO,
+            hint="The scene as this tab shows it now, 1280x720, for a slide",
+        )  # fmt: skip
+        plot_picture = gui.add_button(
+            "Picture of the error plot (PNG)", icon=viser.Icon.CHART_LINE,
+            hint="The error curves of this lesson, for a slide (needs matplotlib)",
+        )  # fmt: skip
+    return LessonsControls(choice, open_, note, save, upload, export, picture, plot_picture)
 
 
 @dataclass

@@ -22,6 +22,7 @@ import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import viser
@@ -71,6 +72,8 @@ PLAY_PERIOD = 1.0
 CIRCLE_PAUSE = 0.15
 """Seconds between two circle points, so the demo can be watched."""
 COMPARE_GAP = 1.3
+PICTURE_SIZE = (1280, 720)
+"""A picture of the 3D view for a slide (width, height)."""
 """The compare arm stands this many robot sizes to the right of the main one."""
 SETUP_NAMES = ("method", "compare", "compare_with", "compare_third", "paper_vs_beyond", "points",
                "closed", "beyond")  # fmt: skip
@@ -350,6 +353,8 @@ class Session:
         lessons.open.on_click(lambda _e: self.open_lesson(self._builtin[lessons.choice.value]))
         lessons.save.on_click(self._on_save_lesson)
         lessons.export.on_click(self._on_export_lesson)
+        lessons.picture.on_click(self._on_picture)
+        lessons.plot_picture.on_click(self._on_plot_picture)
         lessons.upload.on_upload(self._on_upload_lesson)
 
     def _on_choice(self, name: str, labels: dict[str, str]):
@@ -624,6 +629,60 @@ class Session:
 
         if self.threaded:
             threading.Thread(target=run, name="dqfabrik-export", daemon=True).start()
+        else:
+            run()
+
+    def _on_picture(self, event: viser.GuiEvent) -> None:
+        """The 3D view as this tab draws it now, as a PNG download (viser's ``get_render``:
+        the tab's own renderer, from its camera)."""
+        client, note = event.client, self.ui_lessons.note
+        if client is None or self.lesson is None or self.robot is None:
+            return
+        with self.lock:
+            step, robot = self.lesson.step, self.robot.spec.label
+        name = f"dqfabrik-{_file_part(robot)}-step-{step}.png"
+
+        def run() -> None:
+            import imageio.v3 as iio
+
+            w, h = PICTURE_SIZE
+            try:
+                pixels = client.get_render(h, w, transport_format="png", timeout=30.0)
+                data = iio.imwrite("<bytes>", pixels, extension=".png")
+            except Exception as exc:  # noqa: BLE001 - said on the panel, never a traceback
+                note.content = f"*No picture: {type(exc).__name__}: {exc}.*"
+                return
+            client.send_file_download(name, data, save_immediately=True)
+            note.content = f"*Sent {name}: the 3D view at step {step}, {w}x{h}.*"
+
+        threading.Thread(target=run, name="dqfabrik-picture", daemon=True).start()
+
+    def _on_plot_picture(self, event: viser.GuiEvent) -> None:
+        """The lesson's error plot as a PNG download (:func:`app.export.save_plot`)."""
+        self.fields.flush()
+        client, note = event.client, self.ui_lessons.note
+        with self.lock:
+            if self.lesson is None or self.robot is None or client is None:
+                return
+            data = snapshot(self.lesson, self.robot.spec.label, title="error plot")
+        name = f"dqfabrik-{_file_part(data['robot'])}-error-plot.png"
+
+        def run() -> None:
+            import tempfile
+
+            from .export import save_plot
+
+            try:
+                with tempfile.TemporaryDirectory() as tmp:
+                    png = save_plot(check(data), Path(tmp) / name).read_bytes()
+            except Exception as exc:  # noqa: BLE001 - said on the panel, never a traceback
+                note.content = f"*No plot picture: {exc}.*"
+                return
+            client.send_file_download(name, png, save_immediately=True)
+            note.content = f"*Sent {name}: the error plot of this lesson.*"
+
+        if self.threaded:
+            threading.Thread(target=run, name="dqfabrik-plot", daemon=True).start()
         else:
             run()
 
@@ -1099,6 +1158,11 @@ def _refusal(lesson: Lesson, name: str, value: object, change) -> str:
     if isinstance(kept, bool):
         return f"*{change.message}; kept {'on' if kept else 'off'}.*"
     return f"*{change.message}; kept {kept}.*"
+
+
+def _file_part(name: str) -> str:
+    """A robot's name as part of a download's file name."""
+    return re.sub(r"[^A-Za-z0-9_.-]+", "-", name).strip("-") or "robot"
 
 
 def _typed(value: object) -> str:

@@ -117,3 +117,29 @@ def test_closed_form_solutions_on_the_puma(browser, served):  # noqa: F811
         assert f"{s.lesson.closed.total} solutions of this pose" in shown
         assert "FABRIK" in shown and "from its start" in shown
         tab.shot("puma_closed_form_solutions")
+
+
+def test_pictures_for_slides_from_the_page(browser, served, tmp_path):  # noqa: F811
+    """The Lessons folder's picture buttons download the 3D view as this tab draws it
+    (1280x720 PNG) and the error plot (PNG), and say what they sent."""
+    import imageio.v3 as iio
+
+    with fresh_tab(browser, served) as tab:
+        page, s = tab.page, tab.session
+        page.get_by_text("Lessons (the paper's situations)").click()
+        for label, size in (("Picture of the 3D view (PNG)", (720, 1280)),
+                            ("Picture of the error plot (PNG)", None)):  # fmt: skip
+            button = page.get_by_role("button", name=label)
+            button.scroll_into_view_if_needed()
+            with page.expect_download(timeout=PAGE_TIMEOUT_S * 1000) as info:
+                button.click()
+            path = tmp_path / info.value.suggested_filename
+            info.value.save_as(path)
+            pixels = np.asarray(iio.imread(path.read_bytes(), extension=".png"))
+            if size is not None:
+                assert pixels.shape[:2] == size
+                assert f"step {s.lesson.step}" in path.name
+            assert pixels[..., :3].std() > 10, label  # a picture, not a blank
+            sent = "Sent " + path.name
+            _until(lambda sent=sent: sent in s.ui_lessons.note.content, 20, "the note")
+        tab.shot("pictures_sent")

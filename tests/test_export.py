@@ -145,3 +145,44 @@ def test_a_lesson_built_in_python_exports_and_plots(tmp_path):
         export.save_plot(saved, tmp_path / "plot.jpg")
     with pytest.raises(ValueError, match="robot"):
         export.make_lesson("no-such-robot", target)
+
+
+# ------------------------------------------------------------------- pictures for slides
+
+
+def _png(data: bytes):
+    import imageio.v3 as iio
+    import numpy as np
+
+    pixels = np.asarray(iio.imread(data, extension=".png"))
+    return pixels[..., :3].astype(int)
+
+
+@pytest.mark.browser
+def test_a_picture_of_the_3d_view_at_a_step(tmp_path, browser, capsys):  # noqa: F811
+    """``--picture`` at two steps: 1280x720 PNGs of a drawn scene (not one flat colour) that
+    differ where the lesson moved, and the summary line names the step drawn."""
+    title = "Fig. 4-5: one SCARA target, FABRIK vs CCD"
+    saved = builtin_lessons()[title]
+    first, k0 = export.save_picture(saved, tmp_path / "a.png", step=0)
+    later, k1 = export.save_picture(saved, tmp_path / "b.png", step=2)
+    assert (k0, k1) == (0, 2)
+    a, b = _png(first.read_bytes()), _png(later.read_bytes())
+    assert a.shape == (720, 1280, 3) and b.shape == a.shape
+    assert a.std() > 10 and b.std() > 10  # a scene, not a blank canvas
+    assert (a != b).any(axis=2).mean() > 0.001  # the arms moved between the steps
+    assert export.main([title, "-o", str(tmp_path / "p.html"), "--picture",
+                        str(tmp_path / "c.png"), "--at-step", "99"]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    assert "the 3D view at step " in out and (tmp_path / "c.png").exists()
+    assert "step 99" not in out  # clamped to the lesson's last step
+    folder = os.environ.get(SHOTS_ENV)
+    if folder:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        (Path(folder) / "picture_step_2.png").write_bytes(later.read_bytes())
+
+
+def test_a_picture_is_refused_in_another_format(tmp_path):
+    saved = next(iter(builtin_lessons().values()))
+    with pytest.raises(ValueError, match=".png"):
+        export.save_picture(saved, tmp_path / "view.jpg")
