@@ -290,6 +290,30 @@ def _hide_or_set(handle: viser.SceneNodeHandle, n: int, **arrays: np.ndarray) ->
     handle.visible = True
 
 
+def _link_copies(
+    target: Target, robot: Robot, name: str, rgb, opacity: float, visible: bool = True
+) -> list[viser.BatchedMeshHandle]:
+    """One batched-mesh node per moving link of ``robot`` under ``name`` (one instance until
+    drawn): translucent copies of the arm, each instance a pose."""
+    return [
+        target.scene.add_batched_meshes_simple(
+            f"{name}/link_{i}",
+            vertices,
+            faces,
+            batched_wxyzs=np.array([[1.0, 0.0, 0.0, 0.0]]),
+            batched_positions=np.zeros((1, 3)),
+            batched_colors=np.array([rgb], dtype=np.uint8),
+            batched_opacities=np.ones(1),
+            opacity=opacity,
+            lod="off",
+            cast_shadow=False,
+            receive_shadow=False,
+            visible=visible,
+        )
+        for i, (vertices, faces) in zip(robot.ghost_links, robot.ghost_meshes)
+    ]
+
+
 class GhostLayer(_Layer):
     """Translucent copies of the robot (one batched-mesh node per link, one instance per ghost)
     and thin stage skeletons (line segments), under ``name``."""
@@ -300,25 +324,7 @@ class GhostLayer(_Layer):
         self.robot = robot
         self.method = method
         self.root = target.scene.add_frame(name, show_axes=False)
-        one_wxyz = np.array([[1.0, 0.0, 0.0, 0.0]])
-        one_pos = np.zeros((1, 3))
-        self.links = [
-            target.scene.add_batched_meshes_simple(
-                f"{name}/link_{i}",
-                vertices,
-                faces,
-                batched_wxyzs=one_wxyz,
-                batched_positions=one_pos,
-                batched_colors=np.array([[90, 160, 255]], dtype=np.uint8),
-                batched_opacities=np.ones(1),
-                opacity=0.5,
-                lod="off",
-                cast_shadow=False,
-                receive_shadow=False,
-                visible=False,
-            )
-            for i, (vertices, faces) in zip(robot.ghost_links, robot.ghost_meshes)
-        ]
+        self.links = _link_copies(target, robot, name, (90, 160, 255), 0.5, visible=False)
         self.skeleton = target.scene.add_line_segments(
             f"{name}/skeleton",
             np.zeros((1, 2, 3)),
@@ -567,23 +573,7 @@ class ClosedFormLayer(_Layer):
     def __init__(self, target: Target, robot: Robot, name: str = "/closed") -> None:
         self.robot = robot
         self.root = target.scene.add_frame(name, show_axes=False, visible=False)
-        one_wxyz = np.array([[1.0, 0.0, 0.0, 0.0]])
-        self.links = [
-            target.scene.add_batched_meshes_simple(
-                f"{name}/link_{i}",
-                vertices,
-                faces,
-                batched_wxyzs=one_wxyz,
-                batched_positions=np.zeros((1, 3)),
-                batched_colors=np.array([CLOSED_COLOR], dtype=np.uint8),
-                batched_opacities=np.ones(1),
-                opacity=0.22,
-                lod="off",
-                cast_shadow=False,
-                receive_shadow=False,
-            )
-            for i, (vertices, faces) in zip(robot.ghost_links, robot.ghost_meshes)
-        ]
+        self.links = _link_copies(target, robot, name, CLOSED_COLOR, 0.22)
         self.labels = [
             target.scene.add_label(f"{name}/n{k}", "", font_screen_scale=1.0, visible=False)
             for k in range(self.MAX)

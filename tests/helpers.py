@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
 
 import numpy as np
@@ -75,3 +76,24 @@ class ReferenceFK:
             cos = (np.trace(T[:3, :3].T @ t[:3, :3]) - 1) / 2
             ori.append(np.arccos(np.clip(cos, -1, 1)))
         return np.array(pos), np.array(ori)
+
+
+@contextlib.contextmanager
+def live_session(robot: str | None = None):
+    """A session without threads (its jobs wait for ``drain()``) on a viser server bound to
+    127.0.0.1, on the shipped robot ``robot`` (default: the app's first); closed after."""
+    import viser
+
+    from app.robot import shipped_specs
+    from app.session import Session
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    specs = shipped_specs()
+    spec = specs[0] if robot is None else next(s for s in specs if s.label == robot)
+    session = Session(server, specs, spec, threaded=False)
+    try:
+        assert session.wait_ready()
+        yield session
+    finally:
+        session.close()
+        server.stop()

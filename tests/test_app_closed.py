@@ -12,14 +12,11 @@ import re
 
 import numpy as np
 import pytest
-import viser
 
 import dqfabrik
 from app import gui as panel
 from app.lesson import Lesson, run_job
-from app.robot import shipped_specs
-from app.session import Session
-from tests.helpers import ReferenceFK
+from tests.helpers import ReferenceFK, live_session
 
 
 def _solved(name: str, preset: str, **changes) -> Lesson:
@@ -86,12 +83,7 @@ def test_limits_off_shows_every_solution():
 
 
 def test_session_draws_the_faint_arms_and_their_numbers():
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    specs = shipped_specs()
-    puma = next(s for s in specs if s.label.lower().startswith("puma"))
-    s = Session(server, specs, puma, threaded=False)
-    try:
-        assert s.wait_ready()
+    with live_session("puma560") as s:
         s.ui_setup.closed.value = True
         s.drain()
         d = s.lesson.display()
@@ -105,9 +97,6 @@ def test_session_draws_the_faint_arms_and_their_numbers():
         s.ui_setup.closed.value = False
         s.drain()
         assert not layer.root.visible and not s.ui_steps.closed.visible
-    finally:
-        s.close()
-        server.stop()
 
 
 def test_the_wrist_flip_pairs_share_an_elbow_label():

@@ -4,12 +4,10 @@ iteration, each arm beside the last; a choice that cannot be made is refused wit
 from __future__ import annotations
 
 import numpy as np
-import viser
 
 import dqfabrik
 from app.lesson import Lesson, run_job
-from app.robot import shipped_specs
-from app.session import Session
+from tests.helpers import live_session
 
 
 def _run(lesson: Lesson, job) -> None:
@@ -69,11 +67,7 @@ def test_a_method_is_compared_once():
 def test_session_stands_three_arms_side_by_side():
     """Each compared arm beside the last, with its label and target copy, a readout column and
     a curve; a refused choice says why under the choices and shows the choice in force."""
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    specs = shipped_specs()
-    s = Session(server, specs, specs[0], threaded=False)
-    try:
-        assert s.wait_ready()
+    with live_session() as s:
         s.ui_setup.compare.value = True
         s.drain()
         assert s.ui_setup.compare_with.visible and s.ui_setup.compare_third.visible
@@ -101,6 +95,3 @@ def test_session_stands_three_arms_side_by_side():
         s.ui_setup.compare.value = False
         s.drain()
         assert not scene.other.visible and not s.ui_setup.compare_with.visible
-    finally:
-        s.close()
-        server.stop()

@@ -13,15 +13,13 @@ import re
 
 import numpy as np
 import pytest
-import viser
 
 import dqfabrik
 from app import gui as panel
 from app.lesson import Lesson, run_job
 from app.lessons import check, dumps, loads, snapshot
-from app.robot import shipped_specs
-from app.session import Session
 from dqfabrik.points import joint_mismatch
+from tests.helpers import live_session
 
 
 def _lesson(name: str = "puma560", preset: str = "far") -> Lesson:
@@ -147,11 +145,7 @@ def test_points_html_shows_the_table():
 def test_session_draws_the_point_chain_over_the_arm():
     """Ticked in a session: the chain is drawn at the step's points under the main arm, the
     panel shows its paragraph, and unticking hides both."""
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    specs = shipped_specs()
-    s = Session(server, specs, specs[0], threaded=False)
-    try:
-        assert s.wait_ready()
+    with live_session() as s:
         s.ui_setup.points.value = True
         s.drain()
         assert s.lesson.settings.points
@@ -164,6 +158,3 @@ def test_session_draws_the_point_chain_over_the_arm():
         s.ui_setup.points.value = False
         s.drain()
         assert not layer.root.visible and not s.ui_steps.points.visible
-    finally:
-        s.close()
-        server.stop()
