@@ -919,7 +919,9 @@ class Session:
                 self.ui_projector.caption.content = panel.caption_html(_caption(d))
             shown = d.q[methods[0]]
             self.ui_joints.bars.content = joint_bars_html(lesson.chain, shown)
-            if not lesson.teaching:
+            if not lesson.teaching and not d.following:
+                # While a drag goes on the joint bars follow the arm; the sliders (six or seven
+                # messages a move) catch up when the drag ends.
                 self._show_sliders(shown)
             scene.other.points.draw(None)
             scene.third.points.draw(None)
@@ -930,7 +932,7 @@ class Session:
             self.ui_steps.closed.content = panel.closed_html(d.closed_text)
             self.ui_steps.closed.visible = bool(d.closed_text)
             if d.following:
-                for layers in arms:
+                for layers in arms[: len(methods)]:  # the hidden arms wait
                     layers.robot.update(shown)
                     layers.robot.show_moving(True)
                     layers.ghosts.hide()
