@@ -48,7 +48,7 @@ from dqfabrik.bench.experiments import PAPER_TABLE1
 from dqfabrik.options import FIELDS
 
 from .lesson import Settings
-from .traceview import METHOD_COLORS, METHOD_LABELS, METHODS
+from .traceview import LESSON_METHODS, METHOD_COLORS, METHOD_LABELS, METHODS
 
 __all__ = [
     "COLOUR_BY",
@@ -176,9 +176,12 @@ class ExperimentRunner:
         *,
         seed: int = 0,
         robot: str | None = None,
+        methods: tuple[str, ...] = METHODS,
     ) -> int:
-        """Start a run of ``n`` targets of ``kind`` (a running one is superseded); returns
-        the run's number."""
+        """Start a run of ``n`` targets of ``kind`` with ``methods`` (FABRIK and CCD first; a
+        running one is superseded); returns the run's number."""
+        if tuple(methods[:2]) != METHODS or not set(methods) <= set(LESSON_METHODS):
+            raise ValueError("an experiment runs FABRIK and CCD, then any other methods")
         n = check_n(n)
         if kind not in KINDS:
             raise ValueError(f"targets must be one of {', '.join(KINDS)}")
@@ -191,7 +194,7 @@ class ExperimentRunner:
             self.result, self.error = None, ""
             self._thread = threading.Thread(
                 target=self._work,
-                args=(run, cancel, chain, n, kind, opts, seed, robot),
+                args=(run, cancel, chain, n, kind, opts, seed, robot, tuple(methods)),
                 name=f"dqfabrik-experiment-{run}",
                 daemon=True,
             )
@@ -219,7 +222,7 @@ class ExperimentRunner:
     def _current(self, run: int) -> bool:
         return run == self._run
 
-    def _work(self, run, cancel, chain, n, kind, opts, seed, robot) -> None:
+    def _work(self, run, cancel, chain, n, kind, opts, seed, robot, methods) -> None:
         t0 = self.clock()
         last = [-math.inf]
 
@@ -233,8 +236,8 @@ class ExperimentRunner:
         exp, error = None, ""
         try:
             exp = run_experiment(
-                chain, n, settings=opts, seed=seed, targets=kind, robot=robot,
-                chunk=self.chunk, exact=False, progress=progress, cancel=cancel,
+                chain, n, settings=opts, methods=methods, seed=seed, targets=kind,
+                robot=robot, chunk=self.chunk, exact=False, progress=progress, cancel=cancel,
             )  # fmt: skip
             if len(exp) == 0:
                 exp, error = None, "Cancelled before the first targets were solved."
@@ -263,7 +266,7 @@ def table_html(exp: Experiment) -> str:
     if paper:
         head += ["paper it."]
     rows = []
-    for m in METHODS:
+    for m in exp.runs:  # FABRIK and CCD, then any Jacobian method the run had
         run = exp.runs[m]
         r, g, b = METHOD_COLORS[m]
         cells = [
@@ -274,8 +277,8 @@ def table_html(exp: Experiment) -> str:
             _fmt_ms(run.seconds),
         ]
         if paper:
-            p = PAPER_TABLE1[m]
-            cells += [f"{p['mean_iterations']:.2f}"]
+            p = PAPER_TABLE1.get(m)
+            cells += [f"{p['mean_iterations']:.2f}" if p else "–"]
         rows.append(cells)
     style = "padding:1px 5px;text-align:right;border-bottom:1px solid #ddd"
     th = "".join(f'<th style="{style}">{h}</th>' for h in head)
@@ -412,7 +415,7 @@ def describe_target(exp: Experiment, i: int) -> str:
     """One line on target ``i``: where it is and what each method needed in the run."""
     p = exp.positions[i]
     parts = []
-    for m in METHODS:
+    for m in exp.runs:
         run = exp.runs[m]
         ok = "" if run.converged[i] else ", not converged"
         parts.append(f"{METHOD_LABELS[m]} {int(run.iterations[i])} it{ok}")

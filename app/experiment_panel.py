@@ -38,7 +38,7 @@ from .experiment import (
 )
 from .fields import HINT, Commits
 from .lesson import Lesson
-from .traceview import METHOD_COLORS, METHODS, css
+from .traceview import JACOBIAN_METHODS, METHOD_COLORS, METHOD_LABELS, METHODS, css
 
 __all__ = ["CLOUD_NAME", "ExperimentPanel"]
 
@@ -61,7 +61,8 @@ many solves needed more), so that the bulk of the targets is not squeezed to the
 POINT_SIZE = 0.009
 """Cloud points' size, as a share of the arm's reach."""
 INTRO = (
-    "Solve many reachable targets with **both methods** in the current solver settings, from "
+    "Solve many reachable targets with **FABRIK and CCD** (and, ticked, the Jacobian methods) "
+    "in the current solver settings, from "
     "the initial pose (as the paper's experiments do), and compare them as in the paper's "
     "Table 1. The run goes on in the background: drag the target meanwhile. The targets then "
     "show in the scene, coloured; load one into the lesson below, or **shift-click** a point."
@@ -134,6 +135,11 @@ class ExperimentPanel:
                 "orientation control is on). Rings: the Table 1 database for a SCARA "
                 "(positions, at least 24 targets).",
             )
+            self.jacobian = gui.add_checkbox(
+                "With the Jacobian methods", False,
+                hint="Also DLS, pseudo-inverse and Jacobian transpose on the same targets, "
+                "beside FABRIK and CCD in the table",
+            )  # fmt: skip
             self.run = gui.add_button("Run experiment", icon=viser.Icon.PLAYER_PLAY)
             self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
             self.status = gui.add_markdown("")
@@ -222,9 +228,11 @@ class ExperimentPanel:
         robot = Path(chain.source).stem if getattr(chain, "source", None) else None
         with self._lock:
             try:
+                methods = METHODS + (JACOBIAN_METHODS if self.jacobian.value else ())
                 self.runner.start(
-                    chain, self._n, kind, lesson.settings, lesson.initial_q, robot=robot
-                )
+                    chain, self._n, kind, lesson.settings, lesson.initial_q, robot=robot,
+                    methods=methods,
+                )  # fmt: skip
             except ValueError as exc:
                 self.status.content = f"*Could not run: {exc}.*"
                 return False
@@ -234,7 +242,9 @@ class ExperimentPanel:
             self.run.icon = viser.Icon.PLAYER_STOP
             self.progress.value = 0.0
             self.progress.visible = True
-            self.status.content = f"Solving {self._n:,} targets with FABRIK and CCD..."
+            names = [METHOD_LABELS[m] for m in methods]
+            listed = ", ".join(names[:-1]) + " and " + names[-1]
+            self.status.content = f"Solving {self._n:,} targets with {listed}..."
         return True
 
     def cancel(self) -> None:
@@ -440,8 +450,9 @@ class ExperimentPanel:
         by = {v: k for k, v in COLOUR_LABELS.items()}.get(self.colour_by.value, "iterations")
         lesson = self._lesson()
         method = lesson.settings.method if lesson is not None else "fabrik"
-        # The experiment runs the paper's two methods: a Jacobian method's lesson shows FABRIK's.
-        return by, method if method in METHODS else "fabrik"
+        # A run without the lesson's (Jacobian) method shows FABRIK's iterations.
+        exp = self.experiment
+        return by, method if exp is not None and method in exp.runs else "fabrik"
 
     def _recolour(self) -> None:
         with self._lock:

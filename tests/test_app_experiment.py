@@ -287,3 +287,32 @@ def test_csv_round_trip(tmp_path, puma_exp):
     path.write_bytes(csv_bytes(puma_exp))
     back = read_csv(path)
     np.testing.assert_array_equal(back.runs["ccd"].iterations, puma_exp.runs["ccd"].iterations)
+
+
+def test_the_jacobian_methods_run_beside_fabrik_and_ccd(scara, puma):
+    """With the Jacobian methods: every method solves the same targets, each converged answer
+    checked by yourdfpy's FK; the table has a row per method (the paper's column "–" for
+    those it has no figure for) and the target line names all five."""
+    from app.traceview import JACOBIAN_METHODS, METHODS
+
+    methods = METHODS + JACOBIAN_METHODS
+    runner = ExperimentRunner(chunk=20)
+    exp = _run(runner, scara, 48, "rings", Settings(orientation=False), scara.default_q(),
+               methods=methods)  # fmt: skip
+    assert tuple(exp.runs) == methods
+    fk = ReferenceFK(scara, robots.path("scara"))
+    for m in methods:
+        run = exp.runs[m]
+        for i in np.flatnonzero(run.converged)[:10]:
+            tip = fk.tip(run.q[i])[:3, 3]
+            assert np.linalg.norm(tip - exp.positions[i]) <= 1e-3 + 1e-12, m
+    page = table_html(exp)
+    for label in ("FABRIK", "CCD", "DLS", "Pseudo-inverse", "Jacobian transpose"):
+        assert f">{label}</b>" in page
+    assert page.count(">–</td>") == 3
+    from app.experiment import describe_target
+
+    line = describe_target(exp, 0)
+    assert all(label in line for label in ("FABRIK", "CCD", "DLS"))
+    with pytest.raises(ValueError, match="FABRIK and CCD"):
+        runner.start(puma, 50, "auto", Settings(), puma.default_q(), methods=("dls",))

@@ -58,6 +58,8 @@ __all__ = [
 ]
 
 METHODS = (Method.FABRIK.value, Method.CCD.value)  # the two the paper compares
+ALL_METHODS = tuple(m.value for m in Method)
+"""Every method an experiment can run (the Jacobian methods the paper names too)."""
 TARGET_KINDS = ("auto", "rings", "random")
 _CSV_MAGIC = "# dqfabrik experiment "
 _RUN_FIELDS = (
@@ -160,8 +162,8 @@ class Experiment:
 
     def fewer(self) -> np.ndarray:
         """``(N,)`` which method needed fewer iterations: ``"fabrik"``, ``"ccd"`` or ``"tie"``
-        (needs both methods)."""
-        if set(self.runs) != set(METHODS):
+        (needs both methods' runs)."""
+        if not set(METHODS) <= set(self.runs):
             raise DQFabrikError("fewer() needs both methods' runs")
         d = self.runs["ccd"].iterations - self.runs["fabrik"].iterations
         return np.where(d > 0, "fabrik", np.where(d < 0, "ccd", "tie"))
@@ -250,8 +252,8 @@ def run_experiment(
     if not isinstance(chain, Chain):
         raise DQFabrikError(f"chain must be a dqfabrik.Chain, got {type(chain).__name__}")
     for m in methods:
-        if m not in METHODS:
-            raise DQFabrikError(f"methods must be among {METHODS}, got {m!r}")
+        if m not in ALL_METHODS:
+            raise DQFabrikError(f"methods must be among {ALL_METHODS}, got {m!r}")
     if int(chunk) < 1:
         raise DQFabrikError(f"chunk must be >= 1, got {chunk!r}")
     opts = dict(settings or {})
