@@ -6,15 +6,23 @@ gives that module a ``websockets`` of its own whose ``serve`` is wrapped, so eve
 started afterwards
 
 * refuses incoming messages over :data:`MAX_MESSAGE_BYTES` (websockets reads the frame header,
-  closes the connection with code 1009 and never buffers the payload), and closes a connection
-  that uploads more than :data:`MAX_UPLOAD_BYTES` through upload buttons (viser keeps every
-  part of an upload in memory until it is complete);
+  closes the connection with code 1009 and never buffers the payload; while a render the server
+  asked the page for is pending, its answer may be up to :data:`MAX_RENDER_BYTES`), and closes
+  a connection that uploads more than :data:`MAX_UPLOAD_BYTES` through upload buttons (viser
+  keeps every part of an upload in memory until it is complete);
 * accepts a websocket only when its ``Host`` header names this machine (an IP address,
   ``localhost``, the machine's own host name, or a name given to :func:`install`) and its
   ``Origin``, when there is one, is that same host and port: a page served from anywhere else
   (or a DNS-rebinding name) gets HTTP 403; scripts that send no Origin are accepted;
 * logs one line, instead of a traceback, when a client's message cannot be decoded, and closes
-  only that connection.
+  only that connection;
+* gives each connection a message budget (:class:`MessageBudget`: :data:`MESSAGE_RATE` a second
+  on average, bursts of :data:`MESSAGE_BURST`): beyond it a gizmo or camera update is held back
+  and replaced by the next one (only the newest pose matters; it is delivered when the budget
+  allows, and always before the next message of another kind, so a release solves the last
+  pose), other messages are read more slowly, and a connection that stays over its budget for
+  :data:`FLOOD_SECONDS` is closed with one log line. A page sends at most 20 gizmo updates a
+  second (one per 50 ms) and a few camera and panel messages: it never comes near the budget.
 
 Nothing else in viser changes, and the websockets package itself is not patched: other users of
 websockets in the same process are not affected.
@@ -31,12 +39,14 @@ values of the widget's own type and range.
 
 from __future__ import annotations
 
+import asyncio
 import functools
 import ipaddress
 import logging
 import math
 import socket
-from collections.abc import Iterable
+import time
+from collections.abc import Callable, Iterable
 from http import HTTPStatus
 from types import SimpleNamespace
 from urllib.parse import urlsplit
@@ -59,8 +69,21 @@ __all__ = [
 MAX_MESSAGE_BYTES = 256 * 1024
 """Largest message accepted from a browser (the page's were at most 231 bytes, measured)."""
 
+MAX_RENDER_BYTES = 16 * 1024 * 1024
+"""Largest answer to a render the server asked the page for (a PNG of its canvas: about 1 MB
+at 1280x720): allowed on a connection only while such a request is pending there."""
+
 MAX_UPLOAD_BYTES = 1024 * 1024
 """Most one connection may upload through upload buttons (a saved lesson is a few kB)."""
+
+MESSAGE_RATE = 200.0
+"""Messages a second one connection may send on average (a page sends about 30 while dragging)."""
+MESSAGE_BURST = 400
+"""Messages one connection may send at once before its budget holds it back."""
+FLOOD_SECONDS = 10.0
+"""A connection over its budget this long without a pause of a second is closed."""
+COALESCED = (b"TransformControlsUpdateMessage", b"ViewerCameraMessage")
+"""Messages of which only the newest matters: held back, and replaced, beyond the budget."""
 
 MAX_PANEL_NUMBER = 1e15
 """Largest magnitude of a number from the panel: no field comes near it (the largest is 50,000
@@ -71,7 +94,9 @@ MAX_PANEL_TEXT = 10_000
 
 _log = logging.getLogger(__name__)
 _REAL_SERVE = websockets.asyncio.server.serve
-_settings = {"max_size": MAX_MESSAGE_BYTES, "max_upload": MAX_UPLOAD_BYTES, "hosts": frozenset()}
+_settings = {"max_size": MAX_MESSAGE_BYTES, "max_upload": MAX_UPLOAD_BYTES, "hosts": frozenset(),
+             "rate": MESSAGE_RATE, "burst": MESSAGE_BURST,
+             "max_render": MAX_RENDER_BYTES}  # fmt: skip
 
 
 def _own_names() -> frozenset[str]:
@@ -185,6 +210,120 @@ class _UploadBudget:
         return None
 
 
+class MessageBudget:
+    """A connection's message budget: a token bucket of ``rate`` a second holding up to
+    ``burst``, and how long the connection has been over it (``clock``: seconds)."""
+
+    def __init__(
+        self,
+        rate: float = MESSAGE_RATE,
+        burst: int = MESSAGE_BURST,
+        flood_seconds: float = FLOOD_SECONDS,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.rate, self.burst, self.flood_seconds, self.clock = rate, burst, flood_seconds, clock
+        self.tokens = float(burst)
+        self._last = clock()
+        self._over_since: float | None = None
+        self._over_last = -math.inf
+
+    def _refill(self) -> float:
+        now = self.clock()
+        self.tokens = min(float(self.burst), self.tokens + (now - self._last) * self.rate)
+        self._last = now
+        return now
+
+    def take(self) -> bool:
+        """Spend one message of the budget; ``False`` (and the connection is over its budget
+        now) when there is none left."""
+        now = self._refill()
+        if self.tokens >= 1.0:
+            self.tokens -= 1.0
+            return True
+        if now - self._over_last > 1.0:  # a pause of a second ends a flood
+            self._over_since = now
+        self._over_last = now
+        return False
+
+    def delay(self) -> float:
+        """Seconds until the budget has a message to spend."""
+        self._refill()
+        return max(0.0, (1.0 - self.tokens) / self.rate)
+
+    def flooding(self) -> bool:
+        """Over the budget for :attr:`flood_seconds`, with no pause of a second."""
+        now = self.clock()
+        return (
+            self._over_since is not None
+            and now - self._over_last <= 1.0
+            and now - self._over_since >= self.flood_seconds
+        )
+
+
+class Inbox:
+    """A connection's incoming messages through its :class:`MessageBudget` (see the module):
+    :meth:`recv` returns the next message to hand to viser, or raises :class:`Flooding`."""
+
+    def __init__(self, recv, budget: MessageBudget, sleep=asyncio.sleep) -> None:
+        self._recv, self.budget, self._sleep = recv, budget, sleep
+        self._held: dict[bytes, bytes] = {}  # the newest held-back update of each kind
+        self._next: object = None  # a message read while updates were held back
+        self.held = 0  # updates held back (each delivered later or replaced), in all
+
+    async def recv(self) -> object:
+        while True:
+            if self._next is not None:
+                raw, self._next = self._next, None
+            elif self._held:
+                try:
+                    wait = self.budget.delay()
+                    raw = await asyncio.wait_for(self._recv(), wait) if wait > 0 else None
+                except TimeoutError:
+                    raw = None
+                if raw is None:  # the budget allows one: the oldest kind's newest update
+                    if self.budget.take():
+                        return self._held.pop(next(iter(self._held)))
+                    continue
+            else:
+                raw = await self._recv()
+            if self.budget.flooding():
+                raise Flooding(self.budget, self.held)
+            kind = _coalesced_kind(raw)
+            if kind is not None:
+                self._held.pop(kind, None)  # superseded by this one
+                if self.budget.take():
+                    return raw
+                self._held[kind] = raw  # the newest wins
+                self.held += 1
+                continue
+            if self._held:  # held updates go first, in order, so a release sees the last pose
+                self._next = raw
+                kind0 = next(iter(self._held))
+                self.budget.take()
+                return self._held.pop(kind0)
+            while not self.budget.take():  # another kind of message: read more slowly
+                await self._sleep(max(self.budget.delay(), 1e-3 / self.budget.rate))
+            return raw
+
+
+class Flooding(Exception):
+    """A connection stayed over its message budget."""
+
+    def __init__(self, budget: MessageBudget, held: int) -> None:
+        super().__init__(
+            f"over its budget of {budget.rate:g} messages a second for "
+            f"{budget.flood_seconds:g} s ({held} updates held back)"
+        )
+
+
+def _coalesced_kind(raw: object) -> bytes | None:
+    if isinstance(raw, bytes):
+        for kind in COALESCED:
+            if kind in raw:
+                return kind
+    return None
+
+
 def _guard_handler(handler):
     """viser's connection handler with the upload budget; a message viser cannot decode ends
     that connection quietly."""
@@ -193,11 +332,39 @@ def _guard_handler(handler):
     async def guarded(connection):
         peer = connection.remote_address[0] if connection.remote_address else "?"
         budget = _UploadBudget(_settings["max_upload"])
-        real_recv = connection.recv
+        real_recv, real_send = connection.recv, connection.send
+        inbox = Inbox(real_recv, MessageBudget(_settings["rate"], _settings["burst"]))
+        renders = [0]  # render requests sent to this page and not yet answered
+
+        async def send(message, *args, **kwargs):
+            # viser's get_render asks the page for a picture of its canvas: only then may a
+            # message larger than max_size (the picture) come back on this connection.
+            if isinstance(message, bytes | bytearray) and b"GetRenderRequestMessage" in message:
+                renders[0] += 1
+                connection.protocol.max_message_size = _settings["max_render"]
+            return await real_send(message, *args, **kwargs)
+
+        closing = [False]
 
         async def recv(*args, **kwargs):
-            raw = await real_recv(*args, **kwargs)
-            reason = budget.refusal(raw)
+            while closing[0]:  # what was in flight when the flood was closed: not handed on
+                await real_recv(*args, **kwargs)  # raises ConnectionClosed once it is closed
+            try:
+                raw = await inbox.recv()
+            except Flooding as exc:
+                closing[0] = True
+                _log.warning(f"closed the websocket from {peer}: {exc}")
+                await connection.close(1008, "message budget exceeded")
+                while True:
+                    await real_recv(*args, **kwargs)
+            reason = None
+            if renders[0] and isinstance(raw, bytes) and b"GetRenderResponseMessage" in raw:
+                renders[0] -= 1
+                if not renders[0]:
+                    connection.protocol.max_message_size = _settings["max_size"]
+            elif isinstance(raw, bytes | str) and len(raw) > _settings["max_size"]:
+                reason = f"a message of {len(raw)} bytes that answers no render request"
+            reason = reason or budget.refusal(raw)
             if reason is not None:
                 _log.warning(f"closed the websocket from {peer}: {reason}")
                 await connection.close(1009, reason[:100])
@@ -205,6 +372,7 @@ def _guard_handler(handler):
             return raw
 
         connection.recv = recv  # viser's consumer reads through it
+        connection.send = send  # and viser's producer writes through this
         try:
             await handler(connection)
         except Exception as exc:  # viser's consumer raised on a message it could not decode

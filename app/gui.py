@@ -25,7 +25,6 @@ from .traceview import (
     LESSON_METHODS,
     METHOD_COLORS,
     METHOD_LABELS,
-    METHODS,
     STAGE_COLORS,
     STAGE_TITLES,
     css,
@@ -75,14 +74,15 @@ def colour_key() -> str:
     stages = "".join(
         _swatch(STAGE_COLORS[s], STAGE_TITLES[s]) for s in STAGE_COLORS if s != Stage.START.value
     )
-    methods = "".join(_swatch(METHOD_COLORS[m], METHOD_LABELS[m]) for m in METHODS)
+    methods = "".join(_swatch(METHOD_COLORS[m], METHOD_LABELS[m]) for m in LESSON_METHODS)
+    methods += _swatch(POINT_COLOR, "point FABRIK") + _swatch(CLOSED_COLOR, "closed form")
     marks = _swatch((255, 200, 0), "joint that turned most", "border-radius:50%") + _swatch(
         (255, 176, 0), "step shown (plot)", "border-radius:50%"
     )
     return (
         f'{PAGE_CSS}<div style="font-size:0.85em;line-height:1.7">'
-        f"<b>Stages</b>{stages}<br><b>Methods</b>{methods} (compare: CCD's arm stands to the "
-        f"right of FABRIK's)<br>{marks}</div>"
+        f"<b>Stages</b>{stages}<br><b>Methods</b>{methods} (compare: the other arms stand to "
+        f"the right of the chosen method's, in the order chosen)<br>{marks}</div>"
     )
 
 

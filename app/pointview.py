@@ -131,8 +131,9 @@ def points_text(shown: PointsShown, dq_iterations: int | None) -> tuple[str, lis
                 + " past its limit."
             )
         body += (
-            f" Turning each joint only about its own axis, as far as the points ask, leaves "
-            f"the arm's tip {m.tip_gap * 1e3:.1f} mm from point FABRIK's tip."
+            f" Fitting the arm to these points joint by joint from the base, each joint turned "
+            f"about its own axis toward its link's point, leaves the arm's tip "
+            f"{m.tip_gap * 1e3:.1f} mm from point FABRIK's tip."
         )
     rows = [
         [name, _deg(m.turn[j]), _deg(axis[j]), _deg(m.over_limit[j])]

@@ -544,7 +544,7 @@ class PointChainLayer(_Layer):
             f"{name}/joints",
             np.zeros((n + 1, 3)),
             POINT_COLOR,
-            point_size=0.028 * size,
+            point_size=0.014 * size,
             point_shape="square",
             precision="float32",
         )

@@ -21,6 +21,10 @@ from .errors import DQFabrikError
 
 __all__ = ["JointMismatch", "PointResult", "joint_mismatch", "point_fabrik"]
 
+ALONG_AXIS = 0.1
+"""A link whose direction is within asin(0.1) (5.7 degrees) of its joint's axis lies along it:
+its own turn says nothing of the joint's (see :func:`joint_mismatch`)."""
+
 
 @dataclass(frozen=True)
 class PointResult:
@@ -101,7 +105,9 @@ class JointMismatch:
             make that turn by itself; NaN where the link has no length or need not turn.
         turn: ``(dof,)`` that turn's angle (0 where the link already points the right way).
         reachable_turn: ``(dof,)`` the part the joint can make: the turn about its own axis
-            between the link's two directions projected on the joint's plane.
+            between the link's two directions projected on the joint's plane; for a link along
+            the axis (:data:`ALONG_AXIS`), the turn that brings the rest of the arm nearest
+            the point chain.
         needed_q: ``(dof,)`` the joint angle that turn asks for.
         over_limit: ``(dof,)`` how far ``needed_q`` lies outside the joint's limits (0 inside).
         fitted_q: ``(dof,)`` every joint at its ``needed_q`` (the limits not applied).
@@ -147,10 +153,21 @@ def joint_mismatch(chain: Chain, q: np.ndarray, points: np.ndarray) -> JointMism
             if sin > 1e-9:
                 out["axis_angle"][j] = np.arccos(min(1.0, abs(float(w @ a)) / sin))
             # The part the joint can make: the turn about its own axis between the link's
-            # two directions projected on the joint's plane (none when either lies along it).
+            # two directions projected on the joint's plane. A link that lies (nearly) along
+            # the axis, as a base joint's often does, gives that projection no direction to
+            # trust; its joint is fitted instead by the turn that brings all the arm's points
+            # beyond it nearest the point chain's (least squares, each relative to its own
+            # joint point: t = atan2(sum a.(p x c), sum p.c) over the projections).
             pu, pv = u - (u @ a) * a, v - (v @ a) * a
-            if np.linalg.norm(pu) > 1e-9 and np.linalg.norm(pv) > 1e-9:
+            if np.linalg.norm(pu) > ALONG_AXIS and np.linalg.norm(pv) > ALONG_AXIS:
                 step = math.atan2(float(np.cross(pu, pv) @ a), float(pu @ pv))
+            else:
+                p = origins[j + 1 :] - origins[j]
+                c = points[j + 1 :] - points[j]
+                p, c = p - np.outer(p @ a, a), c - np.outer(c @ a, a)
+                y, x = float(np.sum(np.cross(p, c) @ a)), float(np.sum(p * c))
+                step = math.atan2(y, x) if math.hypot(x, y) > 1e-12 else math.nan
+            if math.isfinite(step):
                 out["reachable_turn"][j] = step
                 needed[j] = fitted[j] + step
                 fitted[j] = needed[j]

@@ -304,6 +304,16 @@ def test_uploads_over_the_budget_end_the_connection(server):
     assert server.alive() and opens_a_session(server.url)
 
 
+def test_a_large_render_answer_nobody_asked_for_is_refused(server):
+    """Only while the server waits for a render of the page may a message be over 256 kB: an
+    unasked "render answer" of 300 kB is refused at its header (1009) like any other."""
+    fake = msgspec.msgpack.encode(
+        {"type": "GetRenderResponseMessage", "payload": bytes(300 * 1024), "render_uuid": "x"}
+    )
+    assert _close_code(server.url, [fake]) == 1009
+    assert server.alive() and opens_a_session(server.url)
+
+
 def test_a_small_upload_is_not_refused(server):
     """A lesson-sized upload (here to no button, which viser ignores) keeps the connection."""
     assert _close_code(server.url, [_upload_start(5000), _upload_part(0, 5000)]) is None

@@ -73,6 +73,7 @@ def test_point_fabrik_stepped_beside_dq_fabrik(browser, served):  # noqa: F811
         )
         assert drawn is not False
         np.testing.assert_allclose(s._scene.main.points.joints.points, points, atol=1e-6)
+        panel.scroll_into_view_if_needed()
         tab.shot("point_fabrik_beside_dq_fabrik_step_1")
         thumb.press("ArrowRight")
         thumb.press("ArrowRight")
@@ -116,6 +117,7 @@ def test_closed_form_solutions_on_the_puma(browser, served):  # noqa: F811
         shown = text.inner_text()
         assert f"{s.lesson.closed.total} solutions of this pose" in shown
         assert "FABRIK" in shown and "from its start" in shown
+        text.scroll_into_view_if_needed()
         tab.shot("puma_closed_form_solutions")
 
 
@@ -138,7 +140,7 @@ def test_pictures_for_slides_from_the_page(browser, served, tmp_path):  # noqa: 
             pixels = np.asarray(iio.imread(path.read_bytes(), extension=".png"))
             if size is not None:
                 assert pixels.shape[:2] == size
-                assert f"step {s.lesson.step}" in path.name
+                assert f"step-{s.lesson.step}" in path.name
             assert pixels[..., :3].std() > 10, label  # a picture, not a blank
             sent = "Sent " + path.name
             _until(lambda sent=sent: sent in s.ui_lessons.note.content, 20, "the note")
