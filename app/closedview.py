@@ -20,7 +20,7 @@ from dqfabrik.closed_form import closed_form, closed_form_reason
 
 from .traceview import METHOD_LABELS
 
-__all__ = ["CLOSED_COLOR", "SAME_DEG", "Closed", "closed_solutions", "closed_text"]
+__all__ = ["CLOSED_COLOR", "SAME_DEG", "Closed", "closed_solutions", "closed_text", "nearest"]
 
 CLOSED_COLOR = (120, 120, 130)
 """RGB of the faint closed-form arms."""

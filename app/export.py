@@ -21,6 +21,7 @@ import html as html_module
 import io
 import re
 import textwrap
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -246,9 +247,6 @@ def save_picture(
     slides: the still recording of that step, drawn by headless chromium from disk with every
     request outside the file refused. Returns the file and the step drawn. Needs playwright
     and a chromium (``apt-get install chromium``)."""
-    import tempfile
-    import time
-
     path = Path(path)
     if path.suffix.lower() != ".png":
         raise ValueError(
@@ -262,9 +260,33 @@ def save_picture(
             "(apt-get install chromium)"
         ) from None
     rec = record(saved, at_step=saved.get("step", 0) if step is None else step, dark=dark)
+    # Playwright's sync API refuses to run where an asyncio loop runs (a notebook, a test that
+    # already drives a browser): the drawing gets a thread of its own.
+    out: dict[str, object] = {}
+
+    def draw() -> None:
+        try:
+            out["png"] = _draw_still(rec.html, size, sync_playwright)
+        except BaseException as exc:  # noqa: BLE001 - raised again in the caller's thread
+            out["error"] = exc
+
+    worker = threading.Thread(target=draw, name="dqfabrik-picture", daemon=True)
+    worker.start()
+    worker.join()
+    if "error" in out:
+        raise out["error"]
+    path.write_bytes(out["png"])
+    return path, rec.step
+
+
+def _draw_still(page_html: str, size: tuple[int, int], sync_playwright) -> bytes:
+    """A PNG of the canvas of ``page_html`` once it stops changing (see :func:`save_picture`)."""
+    import tempfile
+    import time
+
     with tempfile.TemporaryDirectory() as tmp:
         page_file = Path(tmp) / "still.html"
-        page_file.write_text(rec.html, encoding="utf-8")
+        page_file.write_text(page_html, encoding="utf-8")
         with sync_playwright() as p:
             kwargs = {"executable_path": str(CHROMIUM)} if CHROMIUM.exists() else {}
             try:
@@ -290,18 +312,26 @@ def save_picture(
                 page.add_style_tag(content="[class*='Notification'] { display: none !important; }")
                 canvas = page.locator("canvas").first
                 canvas.wait_for(timeout=90_000)
+                # The player's bar takes the bottom of the page: grow the page by its height so
+                # that the canvas is the picture's size.
+                box = canvas.bounding_box()
+                if box and box["height"] < size[1]:
+                    extra = size[1] - int(box["height"]) + 1
+                    page.set_viewport_size({"width": size[0], "height": size[1] + extra})
+                    box = canvas.bounding_box()
+                x0, y0 = (box["x"], box["y"]) if box else (0.0, 0.0)
+                clip = {"x": x0, "y": y0, "width": size[0], "height": size[1]}
                 # A still page: drawn once its pictures stop changing (meshes, then shadows).
                 last, end = b"", time.monotonic() + 60.0
                 while time.monotonic() < end:
                     time.sleep(0.5)
-                    shot = canvas.screenshot()
+                    shot = page.screenshot(clip=clip)
                     if shot == last:
                         break
                     last = shot
-                path.write_bytes(last)
+                return last
             finally:
                 browser.close()
-    return path, rec.step
 
 
 @dataclass(frozen=True)
