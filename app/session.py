@@ -749,6 +749,8 @@ class Session:
         robot = load_robot(spec)
         target = self.target
         with self.lock:
+            if self._closed:
+                return  # the tab went while its robot loaded
             self._set_playing(False)
             self._circle = None
             if self._scene is not None:
@@ -898,8 +900,8 @@ class Session:
     def _draw(self) -> None:
         """Draw the lesson's display (caller holds the lock)."""
         lesson, scene = self.lesson, self._scene
-        if lesson is None or scene is None:
-            return
+        if lesson is None or scene is None or self._closed:
+            return  # nothing to draw, or the tab has gone (its messages would never arrive)
         d = lesson.display()
         methods = lesson.settings.methods()
         with self.target.atomic():
