@@ -186,3 +186,37 @@ def test_a_picture_is_refused_in_another_format(tmp_path):
     saved = next(iter(builtin_lessons().values()))
     with pytest.raises(ValueError, match=".png"):
         export.save_picture(saved, tmp_path / "view.jpg")
+
+
+def _recorded_visibility(rec: export.Recording) -> dict[str, list[bool]]:
+    """Every visibility a recording gives each scene node, in order (from the page's data)."""
+    import base64
+    import io
+
+    import msgspec
+    import zstandard
+
+    data = base64.b64decode(rec.html.split("window.__VISER_EMBED_DATA__=")[1].split('"')[1])
+    raw = zstandard.ZstdDecompressor().stream_reader(io.BytesIO(data[8:])).read()
+    payload = msgspec.msgpack.decode(raw[8 : 8 + int.from_bytes(raw[:8], "little")])
+    out: dict[str, list[bool]] = {}
+    for item in payload["messages"]:
+        message = item[1] if isinstance(item, list) else item
+        if isinstance(message, dict) and message.get("type") == "SetSceneNodeVisibilityMessage":
+            out.setdefault(message["name"], []).append(message["visible"])
+    return out
+
+
+def test_point_fabrik_and_the_closed_form_travel_with_the_lesson():
+    """A lesson saved with point FABRIK and the closed-form solutions on plays them in its
+    page; one without them keeps them hidden."""
+    import numpy as np
+
+    import dqfabrik
+
+    chain = dqfabrik.robots.load("puma560")
+    target = chain.fk(chain.default_q() + np.array([0.4, -0.3, 0.5, 0.2, 0.4, -0.2]))
+    for on in (False, True):
+        lesson = export.make_lesson("puma560", target, points=on, closed=on)
+        seen = _recorded_visibility(export.record(lesson, step_seconds=0.1, steps="iterations"))
+        assert seen["/points"][-1] is on and seen["/closed"][-1] is on
