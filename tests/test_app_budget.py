@@ -144,29 +144,27 @@ def test_a_flooding_socket_is_closed_while_another_tab_is_answered(caplog):
     payload = msgspec.msgpack.encode(message.as_serializable_dict())
     events: list[str] = []
 
-    async def flood() -> str:
-        async with websockets.connect(url, subprotocols=protocol) as ws:
-            try:
-                while True:
-                    await ws.send(payload)
-                    await asyncio.sleep(0)
-            except websockets.ConnectionClosed as exc:
-                events.append("flooder closed")
-                return exc.rcvd.reason if exc.rcvd else str(exc)
+    async def both() -> str:
+        flooding = asyncio.Event()  # the flood has begun: the other tab connects then
 
-    async def other_tab() -> None:
-        while "flooding" not in events:
-            await asyncio.sleep(0.05)
-        async with websockets.connect(url, subprotocols=protocol) as ws:
-            await ws.recv()
-            events.append("other tab answered")
+        async def flood() -> str:
+            async with websockets.connect(url, subprotocols=protocol) as ws:
+                try:
+                    while True:
+                        await ws.send(payload)
+                        flooding.set()
+                        await asyncio.sleep(0)  # let the other tab's task run
+                except websockets.ConnectionClosed as exc:
+                    events.append("flooder closed")
+                    return exc.rcvd.reason if exc.rcvd else str(exc)
 
-    async def both():
-        async def started():
-            await asyncio.sleep(0.5)
-            events.append("flooding")
+        async def other_tab() -> None:
+            await flooding.wait()
+            async with websockets.connect(url, subprotocols=protocol) as ws:
+                await ws.recv()
+                events.append("other tab answered")
 
-        reason, _, _ = await asyncio.gather(flood(), other_tab(), started())
+        reason, _ = await asyncio.gather(flood(), other_tab())
         return reason
 
     try:
