@@ -179,3 +179,26 @@ def test_bench_experiment_writes_tables_and_csv(tmp_path):
     exp = read_csv(tmp_path / "experiment_scara_paper.csv")
     assert len(exp) == 8 and exp.kind == "rings"
     assert data["runs"]["scara/paper"]["summary"]["ccd"]["n_targets"] == 8
+
+
+def test_the_experiment_bench_runs_every_method_the_paper_names():
+    """``dqfabrik bench experiment``: FABRIK and CCD in both settings, the Jacobian methods
+    beside them in the default settings, a row each in the printed table; each method's
+    converged answers on the arm checked by yourdfpy's forward kinematics."""
+    from dqfabrik.bench import format_experiment, run_experiment_bench
+    from dqfabrik.bench.verify import UrdfFK
+
+    data, raw = run_experiment_bench(48, arm_targets_n=4, arms=("puma560",), progress=False)
+    jac = ["dls", "pseudo-inverse", "jacobian-transpose"]
+    for key, run in data["runs"].items():
+        want = ["fabrik", "ccd"] + (jac if key.endswith("/default") else [])
+        assert list(run["summary"]) == want, key
+    text = format_experiment(data)
+    for label in ("DQ FABRIK", "DQ CCD", "DLS", "Pseudo-inverse", "Jacobian transpose"):
+        assert label in text
+    exp = raw["puma560/default"]
+    fk = UrdfFK(dqfabrik.robots.path("puma560"), dqfabrik.robots.load("puma560"))
+    for m in jac:
+        run = exp.runs[m]
+        check = fk.check(run.q, exp.poses, tol=1e-3, orientation_tol=1e-3)
+        assert np.all(check.success[run.converged]), m

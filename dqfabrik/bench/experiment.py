@@ -474,11 +474,12 @@ def run_experiment_bench(
 ) -> tuple[dict, dict]:
     """:func:`run_experiment` on the SCARA's Table 1 rings (``n``, default 7,200) and on
     ``arms`` (``arm_targets_n`` full-pose FK targets each, default 300), paper and
-    default settings; Table 1 summaries and histograms as JSON, each run as CSV in
+    default settings (the default with the Jacobian methods too: the paper's stages change
+    FABRIK and CCD alone); Table 1 summaries and histograms as JSON, each run as CSV in
     ``csv_dir`` (none if ``None``)."""
     from .. import robots
     from .report import machine_info
-    from .runner import SETTINGS
+    from .runner import SETTINGS, methods_for
 
     n = 7200 if n is None else int(n)
     n_arm = 300 if arm_targets_n is None else int(arm_targets_n)
@@ -490,7 +491,10 @@ def run_experiment_bench(
         for setting, opts in SETTINGS.items():
             settings = dict(opts, tol=tol) | ({"orientation_tol": otol} if otol else {})
             t = time.perf_counter()
-            exp = run_experiment(chain, count, settings=settings, seed=seed, robot=name)
+            exp = run_experiment(
+                chain, count, settings=settings, methods=methods_for(setting), seed=seed,
+                robot=name,
+            )  # fmt: skip
             if progress:
                 print(
                     f"experiment {name} {setting}: {count} targets in "
@@ -520,12 +524,13 @@ def run_experiment_bench(
 
 def format_experiment(data: dict) -> str:
     """Table 1 per robot and settings: mean iterations, success, time, and who needed fewer."""
+    from .experiments import TABLE1_LABELS
     from .report import format_table, machine_line
 
     rows = []
     for key, r in data["runs"].items():
-        for m, label in (("fabrik", "DQ FABRIK"), ("ccd", "DQ CCD")):
-            s = r["summary"][m]
+        for m, s in r["summary"].items():
+            label = TABLE1_LABELS[m]
             rows.append(
                 [
                     key,
@@ -536,7 +541,7 @@ def format_experiment(data: dict) -> str:
                     f"{100 * s['success_rate']:.2f}%",
                     f"{s['ms_per_target']:.3f}",
                     "-" if s["ms_per_iteration"] is None else f"{s['ms_per_iteration']:.3f}",
-                    r["fewer_iterations"][m],
+                    r["fewer_iterations"].get(m, "-"),
                 ]
             )
     table = format_table(
@@ -558,7 +563,8 @@ def format_experiment(data: dict) -> str:
     note = (
         "success: the solver's own convergence (dqfabrik bench table1 checks with yourdfpy). "
         "ms/target: solve_batch() wall time per target, plus the single re-solve of restarted "
-        "targets (throughput). fewer it.: targets where this method needed fewer iterations."
+        "targets (throughput). fewer it.: targets where this method needed fewer iterations than "
+        "the other of FABRIK and CCD."
     )
     parts = [table, note]
     if data.get("csv"):
