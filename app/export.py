@@ -21,13 +21,13 @@ import html as html_module
 import io
 import re
 import textwrap
-import threading
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import viser
 
-from .lessons import builtin_lessons, loads
+from .lessons import builtin_lessons, file_slug, loads
 from .robot import shipped_specs
 from .session import PICTURE_SIZE, Session
 
@@ -261,21 +261,10 @@ def save_picture(
         ) from None
     rec = record(saved, at_step=saved.get("step", 0) if step is None else step, dark=dark)
     # Playwright's sync API refuses to run where an asyncio loop runs (a notebook, a test that
-    # already drives a browser): the drawing gets a thread of its own.
-    out: dict[str, object] = {}
-
-    def draw() -> None:
-        try:
-            out["png"] = _draw_still(rec.html, size, sync_playwright)
-        except BaseException as exc:  # noqa: BLE001 - raised again in the caller's thread
-            out["error"] = exc
-
-    worker = threading.Thread(target=draw, name="dqfabrik-picture", daemon=True)
-    worker.start()
-    worker.join()
-    if "error" in out:
-        raise out["error"]
-    path.write_bytes(out["png"])
+    # already drives a browser): the drawing gets a thread of its own (its errors come back).
+    with ThreadPoolExecutor(1, thread_name_prefix="dqfabrik-picture") as pool:
+        png = pool.submit(_draw_still, rec.html, size, sync_playwright).result()
+    path.write_bytes(png)
     return path, rec.step
 
 
@@ -390,7 +379,7 @@ def main(argv: list[str] | None = None) -> int:
         rec = record(saved, step_seconds=args.step_seconds, steps=args.steps, dark=args.dark)
     except ValueError as exc:
         parser.error(str(exc))
-    out = Path(args.output or (_slug(rec.title or Path(args.lesson).stem) + ".html"))
+    out = Path(args.output or (file_slug(rec.title or Path(args.lesson).stem) + ".html"))
     out.write_text(rec.html, encoding="utf-8")
     print(f"wrote {out}: {rec.summary()}")
     if args.plot:
@@ -405,10 +394,6 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(str(exc))
         print(f"wrote {out}: the 3D view at step {k}")
     return 0
-
-
-def _slug(title: str) -> str:
-    return re.sub(r"[^a-z0-9]+", "-", title.lower()).strip("-") or "lesson"
 
 
 def _steps(lesson, steps: str) -> list[int]:

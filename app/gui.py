@@ -180,12 +180,15 @@ STEP_ID = "dqf-step"
 """The DOM id of the step sentence (the browser tests read it there)."""
 
 
+def _inline(text: str) -> str:
+    """A sentence's markdown (``**bold**``, ``*italics*``) as escaped HTML."""
+    body = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", html.escape(text))
+    return re.sub(r"\*(.+?)\*", r"<i>\1</i>", body)
+
+
 def step_html(text: str) -> str:
     """The step sentence (markdown with ``**bold**`` only) as HTML under :data:`STEP_ID`."""
-    body = html.escape(text)
-    body = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", body)
-    body = re.sub(r"\*(.+?)\*", r"<i>\1</i>", body)
-    return f'<div id="{STEP_ID}" style="font-size:0.9em;line-height:1.45">{body}</div>'
+    return f'<div id="{STEP_ID}" style="font-size:0.9em;line-height:1.45">{_inline(text)}</div>'
 
 
 NO_THIRD = "none"
@@ -199,10 +202,9 @@ def closed_html(text: str) -> str:
     """The closed-form paragraph (markdown, ``**bold**`` only) under :data:`CLOSED_ID`."""
     if not text:
         return ""
-    body = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", html.escape(text))
     return (
         f'<div id="{CLOSED_ID}" style="font-size:0.9em;line-height:1.45;border-left:3px solid '
-        f'{css(CLOSED_COLOR)};padding-left:6px">{body}</div>'
+        f'{css(CLOSED_COLOR)};padding-left:6px">{_inline(text)}</div>'
     )
 
 
@@ -215,7 +217,6 @@ def points_html(text: str, rows: list[list[str]]) -> str:
     :data:`POINTS_ID`; empty when point FABRIK is off."""
     if not text:
         return ""
-    body = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", html.escape(text))
     cell = 'style="padding:1px 6px;text-align:right"'
     head = "".join(
         f"<th {cell}>{h}</th>"
@@ -226,7 +227,7 @@ def points_html(text: str, rows: list[list[str]]) -> str:
     )
     return (
         f'<div id="{POINTS_ID}" style="font-size:0.9em;line-height:1.45;border-left:3px solid '
-        f'{css(POINT_COLOR)};padding-left:6px">{body}'
+        f'{css(POINT_COLOR)};padding-left:6px">{_inline(text)}'
         f'<table style="font-size:0.95em;margin-top:4px"><tr>{head}</tr>{lines}</table>'
         '<div style="opacity:0.75">Degrees; –: the link has no length or does not turn.</div>'
         "</div>"

@@ -271,7 +271,7 @@ class Display:
         step, last_step: the step slider (rows in single mode, iterations in compare mode).
         text: what the step does (markdown). reasons: per method, why the target was not met
             ("" when it was). out_of_reach: draw the reach sphere.
-        plot: the error plot.         offer: per method that failed in the paper's method where
+        plot: the error plot. offer: per method that failed in the paper's method where
             Beyond the paper converges from the same start, its iterations (the panel offers
             the switch).
         points: point FABRIK at this step (None when it is off); points_text, points_rows:
@@ -508,15 +508,13 @@ class Lesson:
             if value not in allowed:
                 raise ValueError(f"must be one of {', '.join(m or 'none' for m in allowed)}")
             s = self.settings
-            taken = {s.method: "the method", s.compare_with: "compared already"}
-            if name == "compare_third":
-                taken[s.compare_with] = "compared already"
-            else:
-                taken.pop(s.compare_with)
-                if s.compare_third:
-                    taken[s.compare_third] = "the third arm already"
-            if value in taken:
-                raise ValueError(f"{METHOD_LABELS[value]} is {taken[value]}")
+            if value == s.method:
+                raise ValueError(f"{METHOD_LABELS[value]} is the method")
+            # Each of the two may not be the other one's method.
+            if name == "compare_with" and value and value == s.compare_third:
+                raise ValueError(f"{METHOD_LABELS[value]} is the third arm already")
+            if name == "compare_third" and value and value == s.compare_with:
+                raise ValueError(f"{METHOD_LABELS[value]} is compared already")
             return replace(s, **{name: value})
         for choice, options in (
             ("start", START_CHOICES),

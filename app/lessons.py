@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import fields
 
 import numpy as np
@@ -37,7 +38,9 @@ from dqfabrik.options import FIELDS, NAMES, Options
 from .lesson import CCD_ORDERS, GRANULARITIES, START_CHOICES, Lesson, Settings
 from .traceview import LESSON_METHODS
 
-__all__ = ["MAX_BYTES", "VERSION", "builtin_lessons", "check", "dumps", "loads", "snapshot"]
+__all__ = [
+    "MAX_BYTES", "VERSION", "builtin_lessons", "check", "dumps", "file_slug", "loads", "snapshot",
+]  # fmt: skip
 
 VERSION = 2
 VERSIONS = (1, 2)
@@ -52,6 +55,12 @@ APP_FIELDS = ("compare", "compare_with", "compare_third", "paper_vs_beyond", "po
 """The lesson's own fields beside the solver's options (version 2's ``"app"``)."""
 _APP_FIXED = {"ccd_aim": "least-squares", "seed": 0}
 """Options the app does not offer: a file must have these values."""
+
+
+def file_slug(text: str) -> str:
+    """``text`` (a lesson's title, a robot's name) as part of a file name: lower case, letters
+    and digits, runs of anything else as one ``-``."""
+    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "lesson"
 
 
 def snapshot(lesson: Lesson, robot: str, title: str = "", note: str = "") -> dict:

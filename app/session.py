@@ -46,7 +46,7 @@ from .lesson import (
     display_value,
     run_job,
 )
-from .lessons import builtin_lessons, check, dumps, loads, snapshot
+from .lessons import builtin_lessons, check, dumps, file_slug, loads, snapshot
 from .poses import BadPose, pose_parts, rpy_to_wxyz, wxyz_to_rpy
 from .readout import compile_line, joint_bars_html, readout_html
 from .robot import Robot, RobotSpec, load_robot
@@ -72,9 +72,9 @@ PLAY_PERIOD = 1.0
 CIRCLE_PAUSE = 0.15
 """Seconds between two circle points, so the demo can be watched."""
 COMPARE_GAP = 1.3
+"""Each compare arm stands this many robot sizes to the right of the one before it."""
 PICTURE_SIZE = (1280, 720)
 """A picture of the 3D view for a slide (width, height)."""
-"""The compare arm stands this many robot sizes to the right of the main one."""
 SETUP_NAMES = ("method", "compare", "compare_with", "compare_third", "paper_vs_beyond", "points",
                "closed", "beyond")  # fmt: skip
 """The settings of the Robot and method folder: a refusal is said under them."""
@@ -640,7 +640,7 @@ class Session:
             return
         with self.lock:
             step, robot = self.lesson.step, self.robot.spec.label
-        name = f"dqfabrik-{_file_part(robot)}-step-{step}.png"
+        name = f"dqfabrik-{file_slug(robot)}-step-{step}.png"
 
         def run() -> None:
             import imageio.v3 as iio
@@ -665,7 +665,7 @@ class Session:
             if self.lesson is None or self.robot is None or client is None:
                 return
             data = snapshot(self.lesson, self.robot.spec.label, title="error plot")
-        name = f"dqfabrik-{_file_part(data['robot'])}-error-plot.png"
+        name = f"dqfabrik-{file_slug(data['robot'])}-error-plot.png"
 
         def run() -> None:
             import tempfile
@@ -1162,11 +1162,6 @@ def _refusal(lesson: Lesson, name: str, value: object, change) -> str:
     if isinstance(kept, bool):
         return f"*{change.message}; kept {'on' if kept else 'off'}.*"
     return f"*{change.message}; kept {kept}.*"
-
-
-def _file_part(name: str) -> str:
-    """A robot's name as part of a download's file name."""
-    return re.sub(r"[^A-Za-z0-9_.-]+", "-", name).strip("-") or "robot"
 
 
 def _typed(value: object) -> str:
