@@ -181,11 +181,23 @@ class Options:
             )
         return dataclasses.replace(self, **changes)
 
+    def __hash__(self) -> int:
+        # Computed once: a solve looks its options up by them on every call (the dataclass's
+        # own hash would hash all eleven fields each time).
+        h = self.__dict__.get("_hash")
+        if h is None:
+            h = self.__dict__["_hash"] = hash(tuple(getattr(self, n) for n in NAMES))
+        return h
+
+    def __getstate__(self) -> dict:
+        # A string's hash differs between processes: a pickled copy computes its own.
+        return {k: v for k, v in self.__dict__.items() if k != "_hash"}
+
     @functools.cached_property
-    def solver_key(self) -> tuple:
-        """Every field but ``seed``: what the kernel's settings depend on (the seed is passed
-        with each call)."""
-        return tuple(getattr(self, n) for n in NAMES if n != "seed")
+    def solver_key(self) -> Options:
+        """These options with ``seed`` 0: what the kernel's settings depend on (the seed is
+        passed with each call). Its hash is computed once."""
+        return self if self.seed == 0 else dataclasses.replace(self, seed=0)
 
     @property
     def paper(self) -> bool:

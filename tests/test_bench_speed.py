@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 
-from dqfabrik.bench.speed import format_speed, run_speed
+import numpy as np
+
+from dqfabrik.bench.speed import _orders, format_speed, run_speed
 
 
 def test_speed_bench_rows_and_json():
@@ -25,3 +27,21 @@ def test_speed_bench_rows_and_json():
     text = format_speed(data)
     assert "solves/s" in text and "back to back" in text and "TRAC-IK" in text
     json.dumps(data)
+
+
+def test_each_solver_follows_each_other_about_equally_often():
+    """What runs just before a call sets its cost (a peer's solve evicts the kernel from the
+    caches), so the interleaving is a seeded permutation per target: over 300 targets each of
+    five solvers comes right after each other one (or first in a row) in a fair share of the
+    rows. A rotation of one order put the compiled FABRIK call after ikpy's in every row."""
+    orders = _orders(5, 300, 2026)
+    assert orders.shape == (300, 5)
+    assert all(sorted(row) == list(range(5)) for row in orders)
+    np.testing.assert_array_equal(orders, _orders(5, 300, 2026))  # seeded
+    follows = np.zeros((5, 5), dtype=int)  # follows[a, b]: a called right after b
+    for row in orders:
+        for before, after in zip(row[:-1], row[1:]):
+            follows[after, before] += 1
+    # 300 rows, 4 neighbours per row: each ordered pair about 60 times (binomial, sd 7).
+    off = follows[~np.eye(5, dtype=bool)]
+    assert off.min() >= 35 and off.max() <= 85, follows

@@ -381,3 +381,28 @@ def test_restarts_depend_on_seed_and_target_only():
     other = dqfabrik.solve_batch(chain, P, seed=5)
     restarted = (batch.attempts > 1) & (other.attempts > 1)
     assert not np.allclose(other.q[restarted], batch.q[restarted])
+
+
+def test_options_hash_by_value_and_travel_between_processes():
+    """Equal options are one key (a solve looks its setup up by them), whatever made them; a
+    pickled copy is equal and hashes again where it lands (a string's hash differs between
+    processes, so a cached hash must not travel); the seed is no part of the solver's key."""
+    import pickle
+    import subprocess
+    import sys
+
+    a = dqfabrik.Options(method="ccd", tol=2e-3)
+    b = dqfabrik.DEFAULT.replace(method="ccd", tol=2e-3)
+    assert a == b and hash(a) == hash(b) and len({a, b}) == 1
+    assert a != a.replace(tol=3e-3)
+    copy = pickle.loads(pickle.dumps(a))
+    assert copy == a and hash(copy) == hash(a)
+    code = (
+        "import pickle, sys, dqfabrik; o = pickle.loads(sys.stdin.buffer.read()); "
+        "print(hash(o) == hash(dqfabrik.Options(method='ccd', tol=2e-3)))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], input=pickle.dumps(a), capture_output=True, check=True
+    )
+    assert out.stdout.strip() == b"True"
+    assert a.replace(seed=7).solver_key == a.solver_key == a

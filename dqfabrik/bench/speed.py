@@ -2,7 +2,7 @@
 
 ur5 (by default), FK targets from the default start (:func:`~dqfabrik.bench.targets.arm_targets`),
 every solver called through its public function, interleaved target by target in one process
-(the order of the solvers rotates from target to target), timed with ``time.perf_counter``.
+(in a seeded random order per target: see :func:`_orders`), timed with ``time.perf_counter``.
 Success is judged by yourdfpy's forward kinematics of the returned joints (1 mm, and 1 degree
 for full pose) with every joint inside the limits. Rows:
 
@@ -61,6 +61,21 @@ def _stats(seconds: list[float], iterations: list[int], success: np.ndarray) -> 
         "mean_iterations": round(float(it.mean()), 2) if len(it) else None,
         "us_per_iteration": round(1e6 * float(s.sum()) / total_it, 2) if total_it else None,
     }
+
+
+def _orders(m: int, n: int, seed: int) -> np.ndarray:
+    """``(n, m)``: the order the ``m`` solvers are called in for each of ``n`` targets, a
+    seeded random permutation per target.
+
+    What runs just before a call sets what it costs: a peer's solve (ikpy's is the largest)
+    evicts the kernel's code and data from the caches, and the next call pays to bring them
+    back. A rotation of one order kept every solver behind the same neighbour on every target
+    (the compiled FABRIK call always came after ikpy's, 2-3 times its cost after our own
+    solvers); a permutation per target puts each solver behind each other one about equally
+    often.
+    """
+    rng = np.random.default_rng(seed)
+    return np.array([rng.permutation(m) for _ in range(n)])
 
 
 def _compile_times(timeout: float = 900.0) -> dict:
@@ -146,8 +161,8 @@ def run_speed(
         "tolerance_m": POSITION_TOL,
         "orientation_tolerance_rad": ORIENTATION_TOL,
         "targets": "tip poses at joint vectors uniform inside the limits (seeded); q0 = default",
-        "timing": "public solve() per target, solvers interleaved target by target (order "
-        "rotating), time.perf_counter; success by yourdfpy FK",
+        "timing": "public solve() per target, solvers interleaved target by target (seeded "
+        "random order per target), time.perf_counter; success by yourdfpy FK",
         "machine": machine_info() | {"numba": _numba_version(), "load_average_before": load_before},
         "rows": [],
         "skipped": [],
@@ -181,8 +196,7 @@ def run_speed(
         seconds = {i: [] for i in range(len(solvers))}
         iters = {i: [] for i in range(len(solvers))}
         qs = {i: np.zeros((n, chain.dof)) for i in range(len(solvers))}
-        for k in range(n):
-            order = np.roll(np.arange(len(solvers)), k)
+        for k, order in enumerate(_orders(len(solvers), n, seed)):
             for i in order:
                 method, path, peer = solvers[i]
                 if peer is not None:
@@ -327,8 +341,8 @@ def _option_rows(chain, fk, tg, n: int) -> list[dict]:
     sec = [[] for _ in OPTION_ROWS]
     its = [[] for _ in OPTION_ROWS]
     qs = [np.zeros((n, chain.dof)) for _ in OPTION_ROWS]
-    for k in range(n):
-        for i in np.roll(np.arange(len(OPTION_ROWS)), k):
+    for k, order in enumerate(_orders(len(OPTION_ROWS), n, 0)):
+        for i in order:
             method, kw = OPTION_ROWS[i]
             t = time.perf_counter()
             res = solve(chain, tg.poses[k], method=method, seed=k, compiled=True, **kw)

@@ -167,7 +167,11 @@ def _solve_one(fn, use, tb, st, raw, q0, seed, rows):
     errs = np.empty(2)
     args = (tb, st, raw, q0, np.uint64(seed), tr, q, limited, stats, errs)
     if use:
-        status = _call(fn, args)
+        direct = _DIRECT.get(id(fn))  # _call's short way written out: a solve's hot path
+        try:
+            status = direct(*args)
+        except TypeError:  # not made yet (None), or an argument of another type
+            status = _call(fn, args)
     else:
         with np.errstate(all="ignore"):  # uint64 hashing wraps, as it does compiled
             status = fn(*args)
