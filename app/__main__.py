@@ -15,6 +15,7 @@ Nothing is fetched from the internet, by the server or the page.
 from __future__ import annotations
 
 import sys
+import threading
 import time
 
 if __name__ == "__main__" and sys.argv[1:2] == ["export"]:  # python -m app export ...
@@ -31,7 +32,7 @@ import viser
 
 from dqfabrik import DQFabrikError, warmup
 
-from . import guard, options
+from . import guard, memory, options
 from .robot import RobotSpec, load_robot, shipped_specs, spec_from_arg
 from .scene import camera_pose
 from .session import Session
@@ -74,19 +75,49 @@ def create_app(
     server.initial_camera.position = tuple(position)
     server.initial_camera.look_at = tuple(look_at)
 
+    # A session takes a while to build (its panel, then its robot on its worker), and a tab
+    # may close meanwhile: a slot is taken before the build, and a session whose tab has gone
+    # by the time it is built is closed at once instead of being served forever.
+    lock = threading.Lock()
+    building: set[int] = set()
+    gone: set[int] = set()
+    memory.limit_arenas()  # before the sessions' threads start
+    give_back = memory.GiveBack()
+
     @server.on_client_connect
     def _(client: viser.ClientHandle) -> None:
-        if len(sessions) >= max_tabs:
+        cid = client.client_id
+        with lock:
+            taken = len(sessions) + len(building)
+            if taken < max_tabs:
+                building.add(cid)
+        if taken >= max_tabs:
             client.gui.add_markdown(FULL_PAGE.format(max_tabs=max_tabs))
-            print(f"dqfabrik app: tab refused, {len(sessions)} of {max_tabs} open", flush=True)
+            print(f"dqfabrik app: tab refused, {taken} of {max_tabs} open", flush=True)
             return
-        sessions[client.client_id] = Session(client, specs, initial)
+        session = None
+        try:
+            session = Session(client, specs, initial)
+        finally:
+            with lock:
+                building.discard(cid)
+                left = cid in gone or session is None
+                gone.discard(cid)
+                if not left:
+                    sessions[cid] = session
+            if left and session is not None:
+                session.close()
+                give_back.soon()
 
     @server.on_client_disconnect
     def _(client: viser.ClientHandle) -> None:
-        session = sessions.pop(client.client_id, None)
+        with lock:
+            session = sessions.pop(client.client_id, None)
+            if session is None and client.client_id in building:
+                gone.add(client.client_id)
         if session is not None:
             session.close()
+            give_back.soon()
 
     return sessions
 

@@ -1,10 +1,14 @@
 """A class on one server, measured through the websocket: ``python -m app.load``.
 
-Starts the app in this process on 127.0.0.1 (a robot, the lesson's default settings), then
-plays tabs as websocket clients that speak viser's protocol the way the page does: each
-connects, reports its camera, waits for its scene, and drags its gizmo (a drag start, updates
-30 ms apart, a drag end). Nothing here runs a browser; the server cannot tell these tabs from
-pages. Scenarios (one or several with ``--scenario``):
+Starts the app in a process of its own on 127.0.0.1 (a robot, the lesson's default settings;
+its numba cache warm), then plays tabs from this process as websocket clients that speak
+viser's protocol the way the page does: each connects, reports its camera, waits for its scene,
+and drags its gizmo (a drag start, updates 30 ms apart, a drag end). Nothing here runs a
+browser; the server cannot tell these tabs from pages. The tabs run in another process than
+the server, as a class's do on other machines: reading thirty tabs' frames costs CPU that the
+server must not be charged for (on one core the two would share the interpreter). The server's
+CPU time and memory are read from ``/proc`` (Linux). Scenarios (one or several with
+``--scenario``):
 
 * ``class``: ``--tabs`` tabs drag at once. Per tab: *last move shown*, from its last update
   to the first redraw of its arm after it (a joint transform sent to that tab), and *release
@@ -25,8 +29,12 @@ import argparse
 import asyncio
 import contextlib
 import io
+import os
 import statistics
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import msgspec
 import numpy as np
@@ -34,7 +42,15 @@ import viser
 import websockets
 import zstandard
 
-__all__ = ["main", "run_class", "run_flood"]
+__all__ = ["main", "run_class", "run_flood", "run_idle", "run_uploads"]
+
+SCENARIOS = ("class", "flood", "idle", "uploads")
+
+FULL_WORDS = "class server is full"
+"""Words of the page a tab beyond ``--max-tabs`` is shown."""
+
+PROTOCOL = f"viser-v{viser.__version__}"
+"""The websocket subprotocol viser's page asks for."""
 
 UPDATE_PERIOD = 0.03
 """Seconds between a tab's gizmo updates (the page sends at most one per 50 ms; a brisk hand)."""
@@ -51,6 +67,14 @@ def _encode(message: dict) -> bytes:
     return msgspec.msgpack.encode(message)
 
 
+CAMERA = _encode({
+    "type": "ViewerCameraMessage", "wxyz": [1.0, 0.0, 0.0, 0.0], "position": [2.0, -2.0, 1.5],
+    "fov": 0.9, "near": 0.01, "far": 100.0, "image_height": 720, "image_width": 1280,
+    "look_at": [0.0, 0.0, 0.4], "up_direction": [0.0, 0.0, 1.0],
+})  # fmt: skip
+"""The camera report a page sends when it opens."""
+
+
 class FakeTab:
     """One tab: a websocket that reports a camera, finds its gizmo and drags it."""
 
@@ -61,16 +85,15 @@ class FakeTab:
         self.start = np.zeros(3)
         self.redraws: list[float] = []  # when a joint transform reached this tab
         self.steps: list[float] = []  # when a step text reached this tab
+        self.upload_button = ""  # the lesson upload button's uuid, once the panel has it
+        self.full = False  # turned away: the server's "class server is full" page
         self._reader: asyncio.Task | None = None
 
     async def open(self, timeout: float = 60.0) -> None:
+        """Connect, report a camera, and wait until the tab is ready to drag (its gizmo and
+        arm drawn) or turned away (:attr:`full`)."""
         self.ws = await websockets.connect(self.url, subprotocols=[self.protocol], max_size=None)
-        await self.ws.send(_encode({
-            "type": "ViewerCameraMessage", "wxyz": [1.0, 0.0, 0.0, 0.0],
-            "position": [2.0, -2.0, 1.5], "fov": 0.9, "near": 0.01, "far": 100.0,
-            "image_height": 720, "image_width": 1280, "look_at": [0.0, 0.0, 0.4],
-            "up_direction": [0.0, 0.0, 1.0],
-        }))  # fmt: skip
+        await self.ws.send(CAMERA)
         found = asyncio.get_running_loop().create_future()
         self._reader = asyncio.create_task(self._read(found))
         await asyncio.wait_for(found, timeout)
@@ -92,6 +115,12 @@ class FakeTab:
                         self.redraws.append(now)
                     elif kind == "GuiUpdateMessage" and "dqf-step" in str(m.get("updates", "")):
                         self.steps.append(now)
+                    elif kind == "GuiUploadButtonMessage":
+                        self.upload_button = m.get("uuid", "")
+                    elif kind == "GuiMarkdownMessage" and FULL_WORDS in str(m.get("props", "")):
+                        self.full = True
+                        if not found.done():
+                            found.set_result(True)
                 if self.owner and not found.done() and self.redraws:
                     found.set_result(True)
         except websockets.ConnectionClosed:
@@ -135,6 +164,7 @@ class FakeTab:
 
 
 def _serve(robot: str, max_tabs: int, budget: bool = True):
+    """The app on 127.0.0.1 in this process (``budget=False``: the message budget off)."""
     from . import guard
     from .__main__ import create_app
     from .robot import spec_from_arg
@@ -150,6 +180,59 @@ def _serve(robot: str, max_tabs: int, budget: bool = True):
     return server
 
 
+class ServerProcess:
+    """The app served by a child process (``python -m app.load --serve``) until :meth:`stop`:
+    its URL, and its CPU time and memory as Linux reports them."""
+
+    def __init__(self, robot: str, max_tabs: int, budget: bool = True) -> None:
+        cmd = [sys.executable, "-m", "app.load", "--serve", "--robot", robot,
+               "--max-tabs", str(max_tabs)] + ([] if budget else ["--no-budget"])  # fmt: skip
+        self.proc = subprocess.Popen(
+            cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+            cwd=Path(__file__).resolve().parent.parent,
+        )  # fmt: skip
+        line = self.proc.stdout.readline().split()  # "port N" once it serves
+        if len(line) != 2 or line[0] != "port":
+            self.stop()
+            raise RuntimeError(f"the app did not start (it said {' '.join(line)!r})")
+        self.port = int(line[1])
+        self.url = f"ws://127.0.0.1:{self.port}"
+
+    def cpu_seconds(self) -> float:
+        """User and system CPU time the server has used (s)."""
+        fields = Path(f"/proc/{self.proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+    def rss_mib(self) -> float:
+        """The server's resident memory (MiB)."""
+        for line in Path(f"/proc/{self.proc.pid}/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+        return float("nan")
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            with contextlib.suppress(OSError):
+                self.proc.stdin.close()  # the child stops when its stdin closes
+            try:
+                self.proc.wait(20)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+
+
+def _serve_until_stdin_closes(robot: str, max_tabs: int, budget: bool) -> None:
+    import dqfabrik
+
+    dqfabrik.warmup()  # the compiled kernel from numba's cache (compiled once if it is cold)
+    server = _serve(robot, max_tabs, budget)
+    print("port", server.get_port(), flush=True)
+    try:
+        sys.stdin.read()
+    finally:
+        server.stop()
+
+
 def _stats(values: list[float]) -> str:
     ms = [1e3 * v for v in values if np.isfinite(v)]
     if not ms:
@@ -158,30 +241,38 @@ def _stats(values: list[float]) -> str:
     return f"median {statistics.median(ms):.0f} ms, p90 {p90:.0f} ms ({len(ms)} of {len(values)})"
 
 
-async def _class(url: str, protocol: str, tabs: int, moves: int) -> tuple[list, list]:
-    clients = [FakeTab(url, protocol) for _ in range(tabs)]
+async def _class(server: ServerProcess, tabs: int, moves: int) -> tuple[list, list, float]:
+    clients = [FakeTab(server.url, PROTOCOL) for _ in range(tabs)]
     await asyncio.gather(*(c.open() for c in clients))
     await asyncio.sleep(2.0)  # every tab's first lesson drawn
+    cpu = server.cpu_seconds()
     results = await asyncio.gather(*(c.drag(moves) for c in clients))
+    cpu = server.cpu_seconds() - cpu
     await asyncio.gather(*(c.close() for c in clients))
-    return [r[0] for r in results], [r[1] for r in results]
+    return [r[0] for r in results], [r[1] for r in results], cpu
 
 
 def run_class(robot: str = "ur5", tabs: int = 30, moves: int = 20, budget: bool = True) -> dict:
-    """``tabs`` tabs drag at once; per tab, last move shown and release drawn (s)."""
-    server = _serve(robot, max_tabs=tabs + 5, budget=budget)
+    """``tabs`` tabs drag at once; per tab, last move shown and release drawn (s), and the
+    server's CPU time over the drags (s)."""
+    server = ServerProcess(robot, max_tabs=tabs + 5, budget=budget)
     try:
-        url = f"ws://127.0.0.1:{server.get_port()}"
-        shown, drawn = asyncio.run(_class(url, f"viser-v{viser.__version__}", tabs, moves))
+        shown, drawn, cpu = asyncio.run(_class(server, tabs, moves))
     finally:
         server.stop()
-    return {"tabs": tabs, "moves": moves, "last_move_shown_s": shown, "release_drawn_s": drawn}
+    return {
+        "tabs": tabs,
+        "moves": moves,
+        "last_move_shown_s": shown,
+        "release_drawn_s": drawn,
+        "server_cpu_s": cpu,
+    }
 
 
-async def _flood(url: str, protocol: str, seconds: float, moves: int) -> tuple[list, str]:
-    tab = FakeTab(url, protocol)
+async def _flood(url: str, seconds: float, moves: int) -> tuple[list, str]:
+    tab = FakeTab(url, PROTOCOL)
     await tab.open()
-    flooder = FakeTab(url, protocol)
+    flooder = FakeTab(url, PROTOCOL)
     await flooder.open()
     outcome = ["not closed"]
 
@@ -236,13 +327,113 @@ def run_flood(
     robot: str = "ur5", seconds: float = 15.0, moves: int = 20, budget: bool = True
 ) -> dict:
     """One client floods gizmo updates for ``seconds`` while one tab drags."""
-    server = _serve(robot, max_tabs=10, budget=budget)
+    server = ServerProcess(robot, max_tabs=10, budget=budget)
     try:
-        url = f"ws://127.0.0.1:{server.get_port()}"
-        shown, outcome = asyncio.run(_flood(url, f"viser-v{viser.__version__}", seconds, moves))
+        shown, outcome = asyncio.run(_flood(server.url, seconds, moves))
     finally:
         server.stop()
     return {"move_shown_s": shown, "flooder": outcome}
+
+
+async def _silent(url: str) -> tuple[object, asyncio.Task, asyncio.Future]:
+    """An idle tab: a connection that reports its camera once (viser takes a client in at its
+    first camera message) and then only reads what it is sent; the future is set at its
+    first frame after that."""
+    ws = await websockets.connect(url, subprotocols=[PROTOCOL], max_size=None, open_timeout=120)
+    await ws.send(CAMERA)
+    first = asyncio.get_running_loop().create_future()
+
+    async def read() -> None:
+        with contextlib.suppress(websockets.ConnectionClosed):
+            async for _ in ws:
+                if not first.done():
+                    first.set_result(True)
+
+    return ws, asyncio.create_task(read()), first
+
+
+async def _idle(server: ServerProcess, n: int, max_tabs: int) -> dict:
+    """``max_tabs - 1`` idle tabs (each gets a lesson), then idle ones up to ``n`` (turned away,
+    the server being full but for one), then a new tab: it gets the last place."""
+    rss = [server.rss_mib()]
+    held = []
+    for count in (max_tabs - 1, n - (max_tabs - 1)):
+        for i in range(0, count, 50):  # 50 handshakes at a time
+            held += await asyncio.gather(*(_silent(server.url) for _ in range(min(50, count - i))))
+        await asyncio.wait_for(asyncio.gather(*(f for _, _, f in held)), 300)
+        await _settled(server)
+    rss.append(server.rss_mib())
+    tab = FakeTab(server.url, PROTOCOL)
+    t = time.perf_counter()
+    await tab.open(timeout=300)
+    ready = time.perf_counter() - t
+    await tab.close()
+    await asyncio.gather(*(ws.close() for ws, _, _ in held))
+    await asyncio.gather(*(task for _, task, _ in held), return_exceptions=True)
+    await _settled(server)
+    rss.append(server.rss_mib())
+    return {"connections": n, "new_tab_s": ready, "new_tab_full": tab.full, "rss_mib": rss}
+
+
+async def _settled(server: ServerProcess, timeout: float = 120.0) -> None:
+    """Wait until the server is idle: under 5 % of a core over two seconds (tabs built, or let
+    go of after they closed: memory is given back a second after the last tab closes), at
+    most ``timeout`` seconds."""
+    end = time.perf_counter() + timeout
+    while time.perf_counter() < end:
+        before = server.cpu_seconds()
+        await asyncio.sleep(2.0)
+        if server.cpu_seconds() - before < 0.1:
+            return
+
+
+async def _uploads(server: ServerProcess, n: int, size: int) -> dict:
+    tabs = [FakeTab(server.url, PROTOCOL) for _ in range(n)]
+    rss = [server.rss_mib()]
+    for i in range(0, n, 10):
+        await asyncio.gather(*(t.open(timeout=300) for t in tabs[i : i + 10]))
+    await _settled(server)
+    rss.append(server.rss_mib())
+    parts, part = 10, size // 10
+    for i, t in enumerate(tabs):  # each sends nine tenths of its file, and stops
+        uuid = f"load-upload-{i}"
+        await t.ws.send(_encode({
+            "type": "FileTransferStartUpload", "source_component_uuid": t.upload_button,
+            "transfer_uuid": uuid, "filename": "lesson.json", "mime_type": "application/json",
+            "part_count": parts, "size_bytes": size,
+        }))  # fmt: skip
+        for k in range(parts - 1):
+            await t.ws.send(_encode({
+                "type": "FileTransferPart", "source_component_uuid": t.upload_button,
+                "transfer_uuid": uuid, "part_index": k, "content": os.urandom(part),
+            }))  # fmt: skip
+    await _settled(server)  # the parts read
+    rss.append(server.rss_mib())
+    await asyncio.gather(*(t.close() for t in tabs))
+    await _settled(server)
+    rss.append(server.rss_mib())
+    return {"uploads": n, "size": size, "rss_mib": rss, "full": sum(t.full for t in tabs)}
+
+
+def run_idle(robot: str = "ur5", connections: int = 500, max_tabs: int = 40) -> dict:
+    """``connections`` idle tabs held open (:func:`_silent`; all but one place of the
+    ``max_tabs`` taken), then a new tab: how long until it is ready (or turned away), and the
+    server's memory before, while held, and after they closed."""
+    server = ServerProcess(robot, max_tabs=max_tabs)
+    try:
+        return asyncio.run(_idle(server, connections, max_tabs))
+    finally:
+        server.stop()
+
+
+def run_uploads(robot: str = "ur5", uploads: int = 100, size: int = 1_000_000) -> dict:
+    """``uploads`` tabs each leave an upload of ``size`` bytes nine tenths sent, then close:
+    the server's memory before the tabs, with them open, with the uploads held, and after."""
+    server = ServerProcess(robot, max_tabs=uploads + 5)
+    try:
+        return asyncio.run(_uploads(server, uploads, size))
+    finally:
+        server.stop()
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -250,19 +441,40 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--robot", default="ur5")
     parser.add_argument("--tabs", type=int, default=30)
     parser.add_argument("--moves", type=int, default=20)
-    parser.add_argument("--scenario", choices=("class", "flood", "all"), default="all")
+    parser.add_argument("--scenario", choices=SCENARIOS + ("all",), default="all")
     parser.add_argument("--no-budget", action="store_true",
                         help="switch the message budget off (to compare)")  # fmt: skip
+    parser.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--max-tabs", type=int, default=40, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.serve:  # the server's side (started by ServerProcess)
+        _serve_until_stdin_closes(args.robot, args.max_tabs, budget=not args.no_budget)
+        return
     if args.scenario in ("class", "all"):
         r = run_class(args.robot, args.tabs, args.moves, budget=not args.no_budget)
         print(f"class: {r['tabs']} tabs drag at once ({r['moves']} updates each), {args.robot}")
         print(f"  last move shown: {_stats(r['last_move_shown_s'])}")
         print(f"  release drawn:   {_stats(r['release_drawn_s'])}")
+        moves = r["tabs"] * (r["moves"] + 1)
+        print(f"  server CPU over the drags: {r['server_cpu_s']:.1f} s, "
+              f"{1e3 * r['server_cpu_s'] / moves:.1f} ms per update sent")  # fmt: skip
     if args.scenario in ("flood", "all"):
         r = run_flood(args.robot, moves=args.moves, budget=not args.no_budget)
         print(f"flood: one client sends about 1,000 updates a second, one tab drags, {args.robot}")
         print(f"  move shown: {_stats(r['move_shown_s'])}; the flooder: {r['flooder']}")
+    if args.scenario in ("idle", "all"):
+        r = run_idle(args.robot)
+        rss = ", ".join(f"{v:.0f}" for v in r["rss_mib"])
+        how = "turned away (the server is full)" if r["new_tab_full"] else "ready"
+        print(f"idle: {r['connections']} idle tabs held, then a new tab, {args.robot}")
+        print(f"  the new tab {how} after {1e3 * r['new_tab_s']:.0f} ms")
+        print(f"  server memory before, held, after closing: {rss} MiB")
+    if args.scenario in ("uploads", "all"):
+        r = run_uploads(args.robot)
+        rss = ", ".join(f"{v:.0f}" for v in r["rss_mib"])
+        print(f"uploads: {r['uploads']} tabs leave a {r['size'] / 1e6:.1f} MB upload unfinished, "
+              f"then close, {args.robot}")  # fmt: skip
+        print(f"  server memory before the tabs, with them, with the uploads, after: {rss} MiB")
 
 
 if __name__ == "__main__":

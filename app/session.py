@@ -75,6 +75,8 @@ COMPARE_GAP = 1.3
 """Each compare arm stands this many robot sizes to the right of the one before it."""
 PICTURE_SIZE = (1280, 720)
 """A picture of the 3D view for a slide (width, height)."""
+MAX_GESTURE_EVENTS = 16
+"""Gizmo events that may wait for a tab's worker (updates and repeats are folded first)."""
 SETUP_NAMES = ("method", "compare", "compare_with", "compare_third", "paper_vs_beyond", "points",
                "closed", "beyond")  # fmt: skip
 """The settings of the Robot and method folder: a refusal is said under them."""
@@ -162,6 +164,9 @@ class Session:
         self._writing: str | None = None
         self._settings = settings or Settings()
         self._kept: dict[str, object] = {}  # the value each refusal message says is kept
+        # Gizmo events from the event loop, waiting for the worker (see _on_gizmo).
+        self._gestures: list[tuple] = []
+        self._gestures_lock = threading.Lock()
 
         gui = target.gui
         # Every value the socket brings for this panel is checked against its widget (type,
@@ -407,25 +412,51 @@ class Session:
         return change.accepted
 
     async def _on_gizmo(self, event: viser.TransformControlsEvent) -> None:
-        # On viser's event loop, in order: start, updates, end.
+        """On viser's event loop, in order: a gesture's start, updates and end. Only noted here
+        (the phase and the gizmo's pose as the page sent it), for the worker to handle in
+        order under the lesson's lock (:meth:`_on_gestures`): the loop reads every tab's
+        socket and must never wait while a tab draws. Updates that arrive while the worker is
+        busy are kept as the newest only, so a tab whose worker falls behind follows at a
+        lower rate instead of queueing; a repeated phase (a start after a start) is kept once,
+        and at most :data:`MAX_GESTURE_EVENTS` events wait, the oldest dropped first."""
         self._circle = None
+        scene = self._scene
+        if scene is None or self._closed or event.target is not scene.gizmo:
+            return
+        item = (event.phase, np.array(scene.gizmo.wxyz), np.array(scene.gizmo.position), scene)
+        with self._gestures_lock:
+            waiting = self._gestures
+            if waiting and waiting[-1][0] == item[0]:
+                waiting[-1] = item
+            else:
+                waiting.append(item)
+            del waiting[:-MAX_GESTURE_EVENTS]
+        self.worker.submit("gesture")
+
+    def _on_gestures(self, _payload: object = None) -> None:
+        """Worker job: the gizmo events noted since the last run, in order."""
+        with self._gestures_lock:
+            events, self._gestures = self._gestures, []
+        for phase, wxyz, position, scene in events:
+            self._gesture(phase, wxyz, position, scene)
+
+    def _gesture(self, phase: str, wxyz: np.ndarray, position: np.ndarray, scene) -> None:
         with self.lock:
-            lesson, scene = self.lesson, self._scene
-            if lesson is None or scene is None or event.target is not scene.gizmo:
-                return
-            if event.phase == "start":
+            lesson = self.lesson
+            if lesson is None or scene is not self._scene:
+                return  # the robot changed meanwhile: the event was for its old gizmo
+            if phase == "start":
                 self.fields.cancel("target")  # the drag replaces a typed, uncommitted pose
                 lesson.gesture_start()
                 self._draw()
                 return
             try:
-                pose = lesson.check_pose(scene.gizmo.wxyz, scene.gizmo.position)
+                pose = lesson.check_pose(wxyz, position)
             except BadPose as exc:
                 log.warning("dqfabrik app: gizmo update refused: %s", exc)
                 pose = None
-                wxyz, pos = pose_parts(lesson.target)
-                scene.gizmo.wxyz, scene.gizmo.position = wxyz, pos
-            if event.phase == "end":
+                scene.gizmo.wxyz, scene.gizmo.position = pose_parts(lesson.target)
+            if phase == "end":
                 job = lesson.gesture_end(pose)
                 if pose is not None:  # every tab's gizmo shows the released pose
                     scene.gizmo.wxyz, scene.gizmo.position = pose_parts(pose)
@@ -1142,6 +1173,7 @@ def _worker(session: Session, threaded: bool) -> LatestWorker:
     return LatestWorker(
         {
             "robot": session._load,
+            "gesture": session._on_gestures,
             "lesson": session._run,
             "follow": session._run,
             "circle": session._circle_step,

@@ -89,27 +89,26 @@ def test_gesture_leaves_a_convergence_on_screen(app):
 
 
 def test_burst_of_drags_newest_wins(app):
-    """Moves that come faster than the solver replace the follow job that waits, never queue
-    behind it: after a burst of 30 moves one job waits, for the newest move, and once it ran
-    the arm shows that move's solve. Moves still waiting at the release give way to the
-    lesson's solve of the released pose."""
+    """Moves that come faster than the worker never queue: the event loop only notes them, and
+    after a burst of 30 moves the drag's start and the newest move wait (the older 29 folded
+    away). Once they ran, one follow solve was drawn, for the newest move. Moves still waiting
+    at the release give way to the lesson's solve of the released pose."""
     server, s = app
     _settle(s)
     w = s.worker
     wxyz, p0 = pose_parts(s.lesson.presets["mid"])
     path = [p0 + [0.004 * i, 0.0, 0.0] for i in range(1, 31)]
-    submitted, ran, dropped = w.submitted["follow"], w.ran["follow"], w.dropped["follow"]
+    ran = w.ran["follow"]
     grab(server)
     for p in path:
         drag(server, wxyz, p)
-    assert w.submitted["follow"] - submitted == 30 and w.ran["follow"] == ran
-    assert w.dropped["follow"] - dropped == 29  # replaced, not queued
-    job = w.pending_payload("follow")
-    np.testing.assert_allclose(job.target[:3, 3], path[-1], atol=1e-12)
+    assert w.ran["follow"] == ran and w.pending("gesture")
+    assert [e[0] for e in s._gestures] == ["start", "update"]  # 29 moves folded away
+    np.testing.assert_allclose(s._gestures[-1][2], path[-1], atol=1e-12)
     n = len(s.published)
-    assert s.drain() == 1
+    assert s.drain() == 2  # the gestures, then one follow solve
     (pub,) = s.published[n:]
-    assert pub.kind == "follow" and pub.seq == job.seq
+    assert pub.kind == "follow"
     np.testing.assert_allclose(pub.target[:3, 3], path[-1], atol=1e-12)
     assert s.lesson.dragging
     np.testing.assert_allclose(s._scene.main.robot.q, s.lesson.follow_q, atol=1e-12)
@@ -117,10 +116,10 @@ def test_burst_of_drags_newest_wins(app):
     for p in back:
         drag(server, wxyz, p)
     release(server)
-    assert not w.pending("follow") and w.pending("lesson")
+    assert [e[0] for e in s._gestures] == ["update", "end"]
     n = len(s.published)
-    assert s.drain() == 1
-    (pub,) = s.published[n:]
+    s.drain()
+    (pub,) = s.published[n:]  # the follow solve of the last move gave way to the lesson's
     assert pub.kind == "lesson"
     np.testing.assert_allclose(pub.target[:3, 3], back[-1], atol=1e-12)
     np.testing.assert_allclose(s.lesson.target[:3, 3], back[-1], atol=1e-9)

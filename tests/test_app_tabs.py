@@ -1,0 +1,163 @@
+"""A class on one server (issue 18): a tab's gizmo events wait bounded for its worker, a tab
+that closes while its session is built gives its place back, and memory a closed tab held goes
+back to the system. Driven deterministically: sessions without threads, fake clients."""
+
+from __future__ import annotations
+
+import os
+import sys
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import app.__main__ as app_main
+from app import memory
+from app.latency import drag, grab, release
+from app.poses import pose_parts
+from app.robot import spec_from_arg
+from app.session import MAX_GESTURE_EVENTS
+from tests.helpers import live_session
+
+
+def test_a_flood_of_drag_starts_and_ends_waits_bounded_and_solves_nothing():
+    """Grab-and-let-go 500 times before the worker runs once: at most MAX_GESTURE_EVENTS
+    events wait (the oldest dropped), and running them solves nothing (nothing moved); the
+    arm and its lesson are as they were, and the next real drag is solved."""
+    with live_session("ur5") as s:
+        server = s.target
+        n, target = len(s.published), s.lesson.target.copy()
+        for _ in range(500):
+            grab(server)
+            release(server)
+        assert len(s._gestures) <= MAX_GESTURE_EVENTS
+        s.drain()
+        assert len(s.published) == n and not s.lesson.dragging
+        np.testing.assert_allclose(s.lesson.target, target, atol=1e-12)  # via the gizmo
+        wxyz, p = pose_parts(target)
+        grab(server)
+        drag(server, wxyz, p + [0.0, 0.03, 0.0])
+        release(server)
+        s.drain()
+        assert s.published[-1].kind == "lesson"
+        np.testing.assert_allclose(s.published[-1].target[:3, 3], p + [0.0, 0.03, 0.0])
+
+
+def test_gizmo_updates_are_noted_on_the_loop_and_handled_by_the_worker():
+    """The event loop only notes a move (the lesson's target does not change until the worker
+    runs), so a tab that draws never holds up another tab's socket."""
+    with live_session("ur5") as s:
+        server = s.target
+        before = s.lesson.target.copy()
+        wxyz, p = pose_parts(before)
+        grab(server)
+        drag(server, wxyz, p + [0.02, 0.0, 0.0])
+        assert s.worker.pending("gesture") and not s.lesson.dragging
+        np.testing.assert_array_equal(s.lesson.target, before)
+        s.drain()
+        assert s.lesson.dragging
+        np.testing.assert_allclose(s.lesson.target[:3, 3], p + [0.02, 0.0, 0.0])
+
+
+class _FakeServer:
+    """What create_app asks of a viser server; the test calls its connect callbacks."""
+
+    def __init__(self) -> None:
+        self.connect, self.disconnect = [], []
+        self.gui = SimpleNamespace(configure_theme=lambda **_: None)
+        self.scene = SimpleNamespace(
+            set_up_direction=lambda *_: None, configure_default_lights=lambda **_: None
+        )
+        self.initial_camera = SimpleNamespace(position=None, look_at=None)
+
+    def on_client_connect(self, fn):
+        self.connect.append(fn)
+        return fn
+
+    def on_client_disconnect(self, fn):
+        self.disconnect.append(fn)
+        return fn
+
+
+def _client(cid: int):
+    shown = []
+    gui = SimpleNamespace(add_markdown=shown.append)
+    return SimpleNamespace(client_id=cid, gui=gui, shown=shown)
+
+
+def test_a_tab_that_closes_while_its_session_is_built_gives_its_place_back(monkeypatch):
+    """The tab goes while its session is being built: the session is closed as soon as it is
+    built, is not served, and its place is free again; a place is taken before the build, so
+    tabs that open at once never make more sessions than ``max_tabs``."""
+    server, built = _FakeServer(), []
+
+    class FakeSession:
+        def __init__(self, client, specs, initial) -> None:
+            self.closed = False
+            built.append(self)
+            if client.client_id == 1:  # the tab closes during the build
+                for fn in server.disconnect:
+                    fn(client)
+            if client.client_id == 3:  # another tab opens during this one's build
+                for fn in server.connect:
+                    fn(_client(4))
+
+        def close(self) -> None:
+            self.closed = True
+
+    monkeypatch.setattr(app_main, "Session", FakeSession)
+    sessions = app_main.create_app(server, spec_from_arg("ur5"), max_tabs=2)
+    (connect,), (disconnect,) = server.connect, server.disconnect
+    connect(_client(1))
+    assert built[0].closed and sessions == {}
+    connect(_client(2))
+    full = _client(3)
+    connect(full)  # two places: tab 2's and tab 3's (taken while tab 4 opened)
+    assert set(sessions) == {2, 3} and len(built) == 3
+    assert not any(b.closed for b in built[1:])
+    disconnect(_client(2))
+    assert built[1].closed and set(sessions) == {3}
+
+
+def test_a_tab_beyond_the_cap_is_shown_why(monkeypatch):
+    server = _FakeServer()
+    monkeypatch.setattr(app_main, "Session", lambda client, specs, initial: SimpleNamespace())
+    sessions = app_main.create_app(server, spec_from_arg("ur5"), max_tabs=1)
+    (connect,) = server.connect
+    connect(_client(1))
+    late = _client(2)
+    connect(late)
+    assert set(sessions) == {1}
+    assert late.shown == [app_main.FULL_PAGE.format(max_tabs=1)]
+
+
+def _rss_mib() -> float:
+    for line in open(f"/proc/{os.getpid()}/status"):
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's malloc_trim")
+def test_trim_gives_freed_heap_pages_back():
+    """60 MB in 100 kB blocks (below glibc's mmap threshold: they live in the heap), each
+    followed by a small block that stays, then freed: the heap cannot shrink from its top,
+    so the memory stays with the process until trim() hands the free pages back."""
+    if memory._LIBC is None:
+        pytest.skip("no glibc")
+    big, small = [], []
+    for _ in range(600):
+        big.append(bytearray(os.urandom(100_000)))
+        small.append(bytearray(600))
+    del big
+    held = _rss_mib()
+    assert memory.trim()
+    assert _rss_mib() < held - 30
+    assert len(small) == 600
+
+
+def test_give_back_trims_after_a_request():
+    give_back = memory.GiveBack(delay=0.01)
+    give_back.soon()
+    assert give_back.ran.wait(30)
+    assert give_back.runs >= 1
