@@ -8,15 +8,21 @@ into one page that plays it from disk: the arm (both arms in a comparison), the 
 the stage colours, the target and the reach sphere, and the step's sentence as a caption in
 the scene. Nothing in the page is fetched; the panel is no part of a recording.
 
-What the file holds is the scene's messages: a shipped robot's geometry once (its links are
-primitives: the lesson files name shipped robots only, so no mesh file is ever embedded), then
-per step the joint poses, ghosts and skeletons that changed, and the caption. The number of
-steps sets the size (``steps="iterations"`` keeps one per iteration).
+What the file holds is the scene's messages: the robot's geometry once, then per step the
+joint poses, ghosts and skeletons that changed, and the caption; the number of steps sets the
+size (``steps="iterations"`` keeps one per iteration). A shipped robot's links are primitives.
+A lesson on a URDF of the lecturer's own names it by its label (``robot``, a
+:class:`~app.robot.RobotSpec` from :func:`~app.robot.spec_from_arg`, says which file): its links
+drawn from mesh files are drawn as the meshes' bounding boxes, unless ``meshes=True`` embeds
+the meshes (the summary then says what they add to the file). No path of the lecturer's machine
+goes into the page: node names are link names, and the meshes' metadata (where trimesh keeps
+their files' paths) is dropped when they are loaded.
 """
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import html as html_module
 import io
 import re
@@ -28,7 +34,7 @@ from pathlib import Path
 import viser
 
 from .lessons import builtin_lessons, file_slug, loads
-from .robot import shipped_specs
+from .robot import RobotSpec, load_robot, shipped_specs, spec_from_arg
 from .session import PICTURE_SIZE, Session
 
 __all__ = [
@@ -57,22 +63,56 @@ class Recording:
     steps: int
     seconds: float
     step: int = 0  # the first step it shows
+    mesh_links: tuple[str, ...] = ()  # links of the robot drawn from mesh files
+    meshes: bool = False  # those meshes embedded (else their bounding boxes)
+    size_without_meshes: int = 0  # with meshes embedded: the same page with the boxes
 
     @property
     def size(self) -> int:
         """The page's size in bytes."""
         return len(self.html.encode())
 
+    @property
+    def mesh_bytes(self) -> int:
+        """What the embedded meshes add to the page (bytes; 0 when none are embedded): its
+        size less that of the same page with the meshes' bounding boxes instead."""
+        return self.size - self.size_without_meshes if self.meshes and self.mesh_links else 0
+
+    def mesh_note(self, include: str = "--meshes") -> str:
+        """What became of the robot's meshes; ``include`` names the way to embed them."""
+        n = len(self.mesh_links)
+        if not n:
+            return "no mesh files: the robot's links are primitives"
+        links = "1 link" if n == 1 else f"{n} links"
+        if not self.meshes:
+            boxes = "the bounding box of its mesh" if n == 1 else "their meshes' bounding boxes"
+            return f"meshes left out, {links} drawn as {boxes} ({include} embeds them)"
+        return (
+            f"the meshes of {links} embedded, {self.mesh_bytes / 1e6:.2f} MB of the file "
+            f"({self.mesh_bytes:,} bytes more than without them)"
+        )
+
     def summary(self) -> str:
         """One line for the terminal: what was written."""
         return (
             f"{self.title or 'lesson'}: {self.steps} steps, {self.seconds:.1f} s of playback, "
-            f"{self.size / 1e6:.2f} MB (no mesh files: shipped robots are primitives)"
+            f"{self.size / 1e6:.2f} MB; {self.mesh_note()}"
         )
 
 
+def page_note(name: str, rec: Recording) -> str:
+    """What the page says once it has sent the exported lesson ``rec`` as the file ``name``."""
+    from .gui import EXPORT_MESHES
+
+    return (
+        f"*Exported {name}: {rec.steps} steps, {rec.size / 1e6:.2f} MB; "
+        f"{rec.mesh_note(include=repr(EXPORT_MESHES))}. It plays from disk in a browser, with "
+        "no server.*"
+    )
+
+
 def make_lesson(
-    robot: str,
+    robot: str | RobotSpec,
     target: object,
     *,
     start_q: object = None,
@@ -81,7 +121,8 @@ def make_lesson(
     step: int = 0,
     **settings: object,
 ) -> dict:
-    """A checked lesson built in Python, no server: a shipped ``robot``'s name, a ``(4, 4)``
+    """A checked lesson built in Python, no server: a shipped ``robot``'s name (or the
+    :class:`~app.robot.RobotSpec` of a URDF, :func:`~app.robot.spec_from_arg`), a ``(4, 4)``
     ``target`` pose in its base frame (m), the start pose ``start_q`` (rad; default the
     robot's initial pose) and :class:`~app.lesson.Settings` fields (SI units: ``tol`` in m,
     ``orientation_tol`` in rad), checked as a lesson file is."""
@@ -93,30 +134,37 @@ def make_lesson(
     from .lessons import APP_FIELDS, VERSION, check
 
     fields = Settings(**settings)
+    spec = robot if isinstance(robot, RobotSpec) else None
+    name = spec.label if spec is not None else robot
     if start_q is None:
-        start_q = (
-            dqfabrik.robots.load(robot).default_q() if robot in dqfabrik.robots.names() else []
-        )
+        if spec is not None:
+            start_q = load_robot(spec).chain.default_q()
+        elif robot in dqfabrik.robots.names():
+            start_q = dqfabrik.robots.load(robot).default_q()
+        else:
+            start_q = []
     return check(
         {
             "dqfabrik_lesson": VERSION,
             "title": title,
             "note": note,
-            "robot": robot,
+            "robot": name,
             "target": np.asarray(target, dtype=float).tolist(),
             "start_q": None if start_q is None else np.asarray(start_q, dtype=float).tolist(),
             "options": fields.options().to_dict(),
             "app": {name: getattr(fields, name) for name in APP_FIELDS},
             "step": step,
             "demo": "",
-        }
+        },
+        None if spec is None else (spec.label,),
     )
 
 
-def save_plot(saved: dict, path: str | Path) -> Path:
+def save_plot(saved: dict, path: str | Path, robot: RobotSpec | None = None) -> Path:
     """The lesson's error plot as a picture for slides (``.png`` or ``.svg``, by the name):
     each method's position error (mm, solid) and orientation error (degrees, dashed) after
-    each iteration, on a log axis, as the page's plot shows them. Solved here, no server."""
+    each iteration, on a log axis, as the page's plot shows them. Solved here, no server.
+    ``robot``: the lesson's robot when it is no shipped one (see :func:`record`)."""
     try:
         import matplotlib
     except ImportError:
@@ -136,9 +184,7 @@ def save_plot(saved: dict, path: str | Path) -> Path:
     path = Path(path)
     if path.suffix.lower() not in (".png", ".svg"):
         raise ValueError(f"a plot is written as .png or .svg, not {path.suffix or 'no suffix'}")
-    import dqfabrik
-
-    lesson = Lesson(dqfabrik.robots.load(saved["robot"]))
+    lesson = Lesson(load_robot(lesson_robot(saved, robot)).chain)
     job = lesson.restore(saved)
     lesson.accept(job, run_job(lesson.chain, job))
     fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=150)
@@ -164,8 +210,9 @@ def save_plot(saved: dict, path: str | Path) -> Path:
     return path
 
 
-def lesson_from(name: str) -> dict:
-    """A checked lesson: the title of a built-in lesson, or the path of a saved lesson file."""
+def lesson_from(name: str, robot: RobotSpec | None = None) -> dict:
+    """A checked lesson: the title of a built-in lesson, or the path of a saved lesson file
+    on a shipped robot or, given its spec, on ``robot``."""
     builtins = builtin_lessons()
     if name in builtins:
         return builtins[name]
@@ -174,7 +221,35 @@ def lesson_from(name: str) -> dict:
         raise ValueError(
             f"{name!r} is neither a built-in lesson (python -m app export --list) nor a file"
         )
-    return loads(path.read_bytes())
+    robots = None if robot is None else (*shipped_names(), robot.label)
+    try:
+        return loads(path.read_bytes(), robots)
+    except ValueError as exc:
+        if robot is None and str(exc).startswith("robot "):  # not a shipped robot
+            raise ValueError(f"{exc}: {OWN_URDF}") from None
+        raise
+
+
+OWN_URDF = "a lesson on a URDF of your own is exported with that URDF (--robot PATH)"
+"""How the command line is told which URDF a lesson is on."""
+
+
+def shipped_names() -> tuple[str, ...]:
+    """The shipped robots' names."""
+    return tuple(s.label for s in shipped_specs())
+
+
+def lesson_robot(saved: dict, robot: RobotSpec | None = None) -> RobotSpec:
+    """The spec of the robot the lesson ``saved`` is on: ``robot`` (a URDF's, whose label the
+    lesson names), else the shipped robot of that name; ``ValueError`` if neither."""
+    name = saved["robot"]
+    if robot is not None and robot.label == name:
+        return robot
+    shipped = {s.label: s for s in shipped_specs()}
+    if name in shipped and robot is None:
+        return shipped[name]
+    given = f", the URDF given is {robot.label!r} (its file's name)" if robot else ""
+    raise ValueError(f"the lesson is on the robot {name!r}{given}: {OWN_URDF}")
 
 
 def record(
@@ -184,23 +259,46 @@ def record(
     steps: str = "all",
     dark: bool = False,
     at_step: int | None = None,
+    robot: RobotSpec | None = None,
+    meshes: bool = False,
 ) -> Recording:
     """Play the checked lesson ``saved`` (:func:`lesson_from`, :func:`app.lessons.loads`)
     into a self-contained HTML page (see the module). ``at_step``: only that step of the
-    slider (clamped), a still picture."""
+    slider (clamped), a still picture. ``robot``: the lesson's robot when it is no shipped
+    one (:func:`lesson_robot`); ``meshes``: embed its mesh files' triangles (else each mesh
+    is drawn as its bounding box), and measure what they add by recording once without."""
     if steps not in STEP_CHOICES:
         raise ValueError(f"steps must be one of {', '.join(STEP_CHOICES)}, got {steps!r}")
     if not 0.05 <= step_seconds <= 60:
         raise ValueError(f"step_seconds must be in [0.05, 60], got {step_seconds}")
-    specs = shipped_specs()
-    spec = next(s for s in specs if s.label == saved["robot"])
+    spec = _drawn_robot(saved, robot, meshes)
+    play = dict(step_seconds=step_seconds, steps=steps, dark=dark, at_step=at_step)
+    rec = _record(saved, spec, **play)
+    if rec.meshes and rec.mesh_links:
+        without = _record(saved, dataclasses.replace(spec, meshes=False), **play)
+        rec = dataclasses.replace(rec, size_without_meshes=without.size)
+    return rec
+
+
+def _drawn_robot(saved: dict, robot: RobotSpec | None, meshes: bool) -> RobotSpec:
+    """The spec the lesson's robot is drawn from, its meshes embedded or not."""
+    spec = lesson_robot(saved, robot)
+    if spec.shipped:  # no mesh files: the spec the app loads (and has cached)
+        return spec
+    return dataclasses.replace(spec, meshes=meshes)
+
+
+def _record(
+    saved: dict, spec: RobotSpec, *, step_seconds: float, steps: str, dark: bool, at_step
+) -> Recording:
+    """The recording of :func:`record` on the robot ``spec`` (its ``meshes`` as given)."""
     with contextlib.redirect_stdout(io.StringIO()):  # viser's banner: no server to visit
         server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     session = None
     try:
         server.scene.set_up_direction("+z")
         server.scene.configure_default_lights(cast_shadow=False)
-        session = Session(server, specs, spec, threaded=False)
+        session = Session(server, [spec], spec, threaded=False)
         session.wait_ready()
         session.open_lesson(saved)
         session.drain()
@@ -223,12 +321,21 @@ def record(
                 caption.text = "\n".join(textwrap.wrap(plain_text(lesson.display().text), 72))
             serializer.insert_sleep(step_seconds)
         html = serializer.as_html(dark_mode=dark)
+        mesh_links = session.robot.mesh_links
     finally:
         if session is not None:
             session.close()
         with contextlib.redirect_stdout(io.StringIO()):
             server.stop()
-    return Recording(html, saved.get("title", ""), len(shown), step_seconds * len(shown), shown[0])
+    return Recording(
+        html,
+        saved.get("title", ""),
+        len(shown),
+        step_seconds * len(shown),
+        shown[0],
+        mesh_links=mesh_links,
+        meshes=spec.meshes,
+    )
 
 
 CHROMIUM = Path("/usr/bin/chromium")
@@ -242,11 +349,14 @@ def save_picture(
     step: int | None = None,
     size: tuple[int, int] = PICTURE_SIZE,
     dark: bool = False,
+    robot: RobotSpec | None = None,
+    meshes: bool = False,
 ) -> tuple[Path, int]:
     """A PNG of the lesson's 3D view at ``step`` (default the lesson's own step; clamped) for
     slides: the still recording of that step, drawn by headless chromium from disk with every
-    request outside the file refused. Returns the file and the step drawn. Needs playwright
-    and a chromium (``apt-get install chromium``)."""
+    request outside the file refused (``robot`` and ``meshes`` as for :func:`record`).
+    Returns the file and the step drawn. Needs playwright and a chromium (``apt-get install
+    chromium``)."""
     path = Path(path)
     if path.suffix.lower() != ".png":
         raise ValueError(
@@ -259,7 +369,9 @@ def save_picture(
             "a picture of the 3D view needs playwright (pip install playwright) and chromium "
             "(apt-get install chromium)"
         ) from None
-    rec = record(saved, at_step=saved.get("step", 0) if step is None else step, dark=dark)
+    k = saved.get("step", 0) if step is None else step
+    spec = _drawn_robot(saved, robot, meshes)  # (no second recording to size the meshes)
+    rec = _record(saved, spec, step_seconds=0.8, steps="all", dark=dark, at_step=k)
     # Playwright's sync API refuses to run where an asyncio loop runs (a notebook, a test that
     # already drives a browser): the drawing gets a thread of its own (its errors come back).
     with ThreadPoolExecutor(1, thread_name_prefix="dqfabrik-picture") as pool:
@@ -349,6 +461,10 @@ def main(argv: list[str] | None = None) -> int:
     built-in lessons."""
     import argparse
 
+    from dqfabrik import DQFabrikError
+
+    from .options import package_dirs
+
     parser = argparse.ArgumentParser(
         prog="python -m app export",
         description="Write a lesson (a built-in lesson's title or a saved lesson file) as one "
@@ -361,6 +477,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", choices=STEP_CHOICES, default="all",
                         help="every step of the slider, or one per iteration")  # fmt: skip
     parser.add_argument("--dark", action="store_true", help="dark colours")
+    parser.add_argument("--robot", metavar="URDF",
+                        help="the URDF file of a lesson on a robot of your own (as given to "
+                        "python -m app --robot)")  # fmt: skip
+    parser.add_argument("--tip-link", help="with --robot: as given to python -m app")
+    parser.add_argument("--base-link", help="with --robot: as given to python -m app")
+    parser.add_argument("--package-dir", action="append", default=[], metavar="NAME=PATH",
+                        help="with --robot: as given to python -m app (repeatable)")  # fmt: skip
+    parser.add_argument("--meshes", action="store_true",
+                        help="embed the robot's mesh files (default: each drawn as its "
+                        "bounding box)")  # fmt: skip
     parser.add_argument("--plot", metavar="PATH",
                         help="also write the error plot as a picture (.png or .svg)")  # fmt: skip
     parser.add_argument("--picture", metavar="PATH",
@@ -374,22 +500,31 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if not args.lesson:
         parser.error("name a lesson (or --list)")
+    if args.robot is None and (args.tip_link or args.base_link or args.package_dir):
+        parser.error("--tip-link, --base-link and --package-dir go with --robot URDF")
+    robot = None
     try:
-        saved = lesson_from(args.lesson)
-        rec = record(saved, step_seconds=args.step_seconds, steps=args.steps, dark=args.dark)
-    except ValueError as exc:
+        if args.robot is not None:
+            packages = package_dirs(args.package_dir)
+            robot = spec_from_arg(args.robot, args.tip_link, args.base_link, packages)
+            load_robot(robot)  # a URDF that cannot be shown: said now, in one line
+        saved = lesson_from(args.lesson, robot)
+        rec = record(saved, step_seconds=args.step_seconds, steps=args.steps, dark=args.dark,
+                     robot=robot, meshes=args.meshes)  # fmt: skip
+    except (ValueError, DQFabrikError) as exc:
         parser.error(str(exc))
     out = Path(args.output or (file_slug(rec.title or Path(args.lesson).stem) + ".html"))
     out.write_text(rec.html, encoding="utf-8")
     print(f"wrote {out}: {rec.summary()}")
     if args.plot:
         try:
-            print(f"wrote {save_plot(saved, args.plot)}: the error plot")
+            print(f"wrote {save_plot(saved, args.plot, robot)}: the error plot")
         except ValueError as exc:
             parser.error(str(exc))
     if args.picture:
         try:
-            out, k = save_picture(saved, args.picture, step=args.at_step, dark=args.dark)
+            out, k = save_picture(saved, args.picture, step=args.at_step, dark=args.dark,
+                                  robot=robot, meshes=args.meshes)  # fmt: skip
         except ValueError as exc:
             parser.error(str(exc))
         print(f"wrote {out}: the 3D view at step {k}")

@@ -517,8 +517,13 @@ class LessonsControls:
     save: viser.GuiButtonHandle
     upload: viser.GuiUploadButtonHandle
     export: viser.GuiButtonHandle
+    export_meshes: viser.GuiButtonHandle
     picture: viser.GuiButtonHandle
     plot_picture: viser.GuiButtonHandle
+
+
+EXPORT_MESHES = "Export with meshes (HTML)"
+"""The button that exports the lesson with its robot's mesh files (shown for such robots)."""
 
 
 def lessons_folder(gui: viser.GuiApi, titles: list[str]) -> LessonsControls:
@@ -537,7 +542,12 @@ def lessons_folder(gui: viser.GuiApi, titles: list[str]) -> LessonsControls:
         export = gui.add_button(
             "Export this lesson (HTML)", icon=viser.Icon.FILE_EXPORT,
             hint="One page that plays this lesson's steps from disk, with no server and no "
-            "network (python -m app export)",
+            "network (python -m app export); a robot's meshes drawn as their bounding boxes",
+        )  # fmt: skip
+        export_meshes = gui.add_button(
+            EXPORT_MESHES, icon=viser.Icon.FILE_EXPORT, visible=False,
+            hint="The same page with this robot's mesh files in it: larger, and whoever has "
+            "the file has the meshes (python -m app export --meshes)",
         )  # fmt: skip
         picture = gui.add_button(
             "Picture of the 3D view (PNG)", icon=viser.Icon.PHOTO,
@@ -547,7 +557,9 @@ def lessons_folder(gui: viser.GuiApi, titles: list[str]) -> LessonsControls:
             "Picture of the error plot (PNG)", icon=viser.Icon.CHART_LINE,
             hint="The error curves of this lesson, for a slide (needs matplotlib)",
         )  # fmt: skip
-    return LessonsControls(choice, open_, note, save, upload, export, picture, plot_picture)
+    return LessonsControls(
+        choice, open_, note, save, upload, export, export_meshes, picture, plot_picture
+    )
 
 
 @dataclass

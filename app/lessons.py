@@ -85,15 +85,15 @@ def dumps(data: dict) -> str:
     return json.dumps(data, indent=1)
 
 
-def loads(text: str | bytes) -> dict:
-    """Parse and :func:`check` a lesson file's contents."""
+def loads(text: str | bytes, robots: tuple[str, ...] | None = None) -> dict:
+    """Parse and :func:`check` a lesson file's contents (``robots`` as for :func:`check`)."""
     if len(text) > MAX_BYTES:
         raise ValueError(f"a lesson file is at most {MAX_BYTES} bytes, this one is {len(text)}")
     try:
         data = json.loads(text)
     except (ValueError, UnicodeDecodeError) as exc:
         raise ValueError(f"not a lesson file (JSON: {exc})") from None
-    return check(data)
+    return check(data, robots)
 
 
 def _numbers(value: object, shape: tuple[int, ...], what: str) -> np.ndarray:

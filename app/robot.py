@@ -11,7 +11,9 @@ folder the user named (``--package-dir NAME=PATH``, or a folder ``NAME`` in one 
 ``ROS_PACKAGE_PATH`` folders). ``../`` escapes, ``file://`` and absolute paths elsewhere, and
 symlinks that lead out are refused. A mesh that cannot be read (broken, empty, an unsupported
 format, a text file) is skipped: each refusal is one warning naming the file and the link, and
-the robot still shows. Nothing is fetched from the network.
+the robot still shows. Nothing is fetched from the network. What is read keeps no name or
+metadata of its file (each mesh is named after its link), and a spec with ``meshes=False``
+draws each mesh as its bounding box (what an exported lesson holds unless told otherwise).
 """
 
 from __future__ import annotations
@@ -32,15 +34,18 @@ from dqfabrik.urdf import load_urdf
 __all__ = [
     "GHOST_MAX_FACES",
     "MAX_MESH_BYTES",
+    "MeshBounds",
     "MeshRefused",
     "Robot",
     "RobotSpec",
     "load_robot",
     "load_urdf_with_meshes",
+    "mesh_links",
     "resolve_mesh_path",
     "shipped_specs",
     "simplify",
     "spec_from_arg",
+    "without_meshes",
 ]
 
 GHOST_MAX_FACES = 600
@@ -63,6 +68,9 @@ class RobotSpec:
     shipped: bool = False
     base_link: str | None = None
     packages: tuple[tuple[str, Path], ...] = field(default=())
+    meshes: bool = True
+    """False: each link drawn from a mesh file is drawn as that mesh's bounding box instead
+    (:func:`without_meshes`): nothing of the mesh but its bounds leaves the loader."""
 
 
 def shipped_specs() -> list[RobotSpec]:
@@ -266,12 +274,13 @@ def load_urdf_with_meshes(source: Path | RobotSpec):
         roots = {link.name for link in robot.links} - {j.child for j in robot.joints}
         if len(roots) > 1:  # ViserUrdf draws one tree: the chain's (the loader names the roots)
             robot = _subtree(robot, dqfabrik.Chain.from_urdf(path).base_link)
+    _name_meshes(robot)
     logger = logging.getLogger("yourdfpy")
     level = logger.level
     logger.setLevel(logging.CRITICAL)  # skipped meshes are reported by the handler above
     try:
         try:
-            return yourdfpy.URDF(
+            urdf = yourdfpy.URDF(
                 robot=robot,
                 build_scene_graph=True,
                 load_meshes=True,
@@ -282,13 +291,81 @@ def load_urdf_with_meshes(source: Path | RobotSpec):
         except Exception as exc:  # a mesh that passed the trial load and still broke yourdfpy
             _warn_once(f"{path}: meshes not shown: {type(exc).__name__}: {exc}", (str(path), "*"))
             try:
-                return yourdfpy.URDF(robot=robot, build_scene_graph=True, load_meshes=False)
+                urdf = yourdfpy.URDF(robot=robot, build_scene_graph=True, load_meshes=False)
             except Exception as exc2:
                 raise dqfabrik.DQFabrikError(
                     f"{path}: cannot build the robot's scene: {type(exc2).__name__}: {exc2}"
                 ) from exc2
     finally:
         logger.setLevel(level)
+    return _scrubbed(urdf, spec.meshes)
+
+
+def _name_meshes(robot: object) -> None:
+    """Name each mesh visual of the yourdfpy ``robot`` after its link: the scene's geometry
+    (and so the page's scene nodes) would otherwise be named by the file, or by a name inside
+    it (an ASCII STL's ``solid`` line may be a path of the machine it was made on)."""
+    for link in robot.links:
+        for i, visual in enumerate(link.visuals):
+            if visual.geometry is not None and visual.geometry.mesh is not None:
+                visual.name = f"{link.name}_mesh_{i}"
+
+
+def _scrubbed(urdf, meshes: bool):
+    """``urdf`` with no metadata on its visual geometry (trimesh keeps what a file says of
+    itself there, a binary STL's 80-byte header for one, and writes it into every GLB it
+    exports), and, unless ``meshes``, with :func:`without_meshes`."""
+    scene = urdf.scene
+    if scene is None:
+        return urdf
+    for mesh in scene.geometry.values():
+        mesh.metadata.clear()
+    if not meshes:
+        without_meshes(scene)
+    return urdf
+
+
+class MeshBounds(trimesh.primitives.Box):
+    """A mesh's bounding box drawn in its place (:func:`without_meshes`)."""
+
+
+def mesh_geometry(scene: trimesh.Scene) -> list[str]:
+    """The names of the geometry in ``scene`` read from mesh files, or standing in for one
+    (:class:`MeshBounds`). yourdfpy builds a URDF's boxes, cylinders and spheres as trimesh
+    primitives: what is not one came from a file."""
+    return [
+        name
+        for name, mesh in scene.geometry.items()
+        if isinstance(mesh, MeshBounds) or not isinstance(mesh, trimesh.primitives.Primitive)
+    ]
+
+
+def without_meshes(scene: trimesh.Scene) -> None:
+    """Replace, in place, each mesh of ``scene`` read from a file by its bounding box in the
+    mesh's own frame (a :class:`MeshBounds`, in the mesh's main colour): a primitive like a
+    shipped robot's links, which says nothing of the mesh but where it ends."""
+    for name in mesh_geometry(scene):
+        mesh = scene.geometry[name]
+        if isinstance(mesh, MeshBounds):
+            continue
+        lo, hi = np.asarray(mesh.bounds) if len(mesh.vertices) else np.zeros((2, 3))
+        box = MeshBounds(
+            extents=np.maximum(hi - lo, 1e-4),
+            transform=trimesh.transformations.translation_matrix((lo + hi) / 2),
+        )
+        try:
+            box.visual.face_colors = np.asarray(mesh.visual.main_color)
+        except Exception:  # noqa: BLE001 - a visual without a colour: trimesh's grey
+            pass
+        scene.geometry[name] = box
+
+
+def mesh_links(scene: trimesh.Scene | None) -> tuple[str, ...]:
+    """The links of ``scene`` drawn from mesh files (or from their bounding boxes)."""
+    if scene is None:
+        return ()
+    parents = scene.graph.transforms.parents
+    return tuple(dict.fromkeys(parents[name] for name in mesh_geometry(scene)))
 
 
 def _link_meshes(urdf, link_names: tuple[str, ...]) -> dict[str, trimesh.Trimesh]:
@@ -365,6 +442,8 @@ class Robot:
         actuated_names: ``yourdfpy`` actuated joints (mimic joints excluded).
         cfg_index: ``(dof,)`` position of each chain joint in ``actuated_names``.
         cfg_rest: ``(A,)`` the configuration of the actuated joints off the chain.
+        mesh_links: the links drawn from mesh files (as their bounding boxes when
+            ``spec.meshes`` is False).
     """
 
     spec: RobotSpec
@@ -374,6 +453,7 @@ class Robot:
     actuated_names: tuple[str, ...]
     cfg_index: np.ndarray
     cfg_rest: np.ndarray
+    mesh_links: tuple[str, ...] = ()
 
     def cfg(self, q: np.ndarray) -> np.ndarray:
         """The ``ViserUrdf.update_cfg`` vector for chain angles ``q (dof,)``."""
@@ -438,4 +518,5 @@ def load_robot(spec: RobotSpec) -> Robot:
         actuated_names=actuated,
         cfg_index=index,
         cfg_rest=rest,
+        mesh_links=mesh_links(urdf.scene),
     )

@@ -353,6 +353,7 @@ class Session:
         lessons.open.on_click(lambda _e: self.open_lesson(self._builtin[lessons.choice.value]))
         lessons.save.on_click(self._on_save_lesson)
         lessons.export.on_click(self._on_export_lesson)
+        lessons.export_meshes.on_click(lambda e: self._on_export_lesson(e, meshes=True))
         lessons.picture.on_click(self._on_picture)
         lessons.plot_picture.on_click(self._on_plot_picture)
         lessons.upload.on_upload(self._on_upload_lesson)
@@ -600,32 +601,31 @@ class Session:
         name = f"dqfabrik-lesson-{self.robot.spec.label}.json"
         event.client.send_file_download(name, dumps(data).encode(), save_immediately=True)
 
-    def _on_export_lesson(self, event: viser.GuiEvent) -> None:
+    def _on_export_lesson(self, event: viser.GuiEvent, meshes: bool = False) -> None:
         """The lesson on screen as a page that plays it from disk (:mod:`app.export`), sent
-        to the tab; recorded in a session of its own, off this tab's lock."""
+        to the tab; recorded in a session of its own, off this tab's lock. ``meshes``: with
+        the robot's mesh files embedded (else each drawn as its bounding box)."""
         self.fields.flush()
         with self.lock:
             if self.lesson is None or self.robot is None or event.client is None:
                 return
-            data = snapshot(self.lesson, self.robot.spec.label, title="exported lesson")
+            spec = self.robot.spec
+            data = snapshot(self.lesson, spec.label, title="exported lesson")
         client = event.client
         note = self.ui_lessons.note
         note.content = "*Recording the lesson for the page...*"
 
         def run() -> None:
-            from .export import record
+            from .export import page_note, record
 
             try:
-                rec = record(check(data))
+                rec = record(check(data, (spec.label,)), robot=spec, meshes=meshes)
             except Exception as exc:  # noqa: BLE001 - said on the panel, never a traceback
                 note.content = f"*Not exported: {type(exc).__name__}: {exc}.*"
                 return
-            name = f"dqfabrik-lesson-{data['robot']}.html"
+            name = f"dqfabrik-lesson-{file_slug(spec.label)}.html"
             client.send_file_download(name, rec.html.encode(), save_immediately=True)
-            note.content = (
-                f"*Exported {name}: {rec.steps} steps, {rec.size / 1e6:.2f} MB; it plays "
-                "from disk in a browser, with no server.*"
-            )
+            note.content = page_note(name, rec)
 
         if self.threaded:
             threading.Thread(target=run, name="dqfabrik-export", daemon=True).start()
@@ -664,7 +664,8 @@ class Session:
         with self.lock:
             if self.lesson is None or self.robot is None or client is None:
                 return
-            data = snapshot(self.lesson, self.robot.spec.label, title="error plot")
+            spec = self.robot.spec
+            data = snapshot(self.lesson, spec.label, title="error plot")
         name = f"dqfabrik-{file_slug(data['robot'])}-error-plot.png"
 
         def run() -> None:
@@ -674,7 +675,8 @@ class Session:
 
             try:
                 with tempfile.TemporaryDirectory() as tmp:
-                    png = save_plot(check(data), Path(tmp) / name).read_bytes()
+                    png = save_plot(check(data, (spec.label,)), Path(tmp) / name, spec)
+                    png = png.read_bytes()
             except Exception as exc:  # noqa: BLE001 - said on the panel, never a traceback
                 note.content = f"*No plot picture: {exc}.*"
                 return
@@ -689,7 +691,7 @@ class Session:
     def _on_upload_lesson(self, event: viser.GuiEvent) -> None:
         file = event.target.value
         try:
-            saved = loads(file.content)
+            saved = loads(file.content, tuple(self.specs))
             if saved["robot"] not in self.specs:
                 raise ValueError(f"robot {saved['robot']!r} is not offered here")
         except ValueError as exc:
@@ -808,6 +810,7 @@ class Session:
                     else ""
                 )
             )
+            self.ui_lessons.export_meshes.visible = bool(robot.mesh_links)
             if self.ui_setup.robot.value != spec.label:
                 self.ui_setup.robot.value = spec.label  # _on_robot sees the same robot
             self._frame_camera()

@@ -41,14 +41,38 @@ def exported(tmp_path_factory) -> dict[str, Path]:
 
 def test_every_builtin_lesson_exports_small_and_without_local_paths(exported):
     """Each page is under 10 MB, embeds a recording and viser's client, and names no folder
-    of this machine (the checkout, the home folder, the temporary folder)."""
+    of this machine (the checkout, the home folder, the temporary folder), in the page or in
+    the recording it holds."""
     local = {str(ROOT), str(Path.home()), str(Path(os.environ.get("TMPDIR", "/tmp")))}
     for title, path in exported.items():
         page = path.read_text(encoding="utf-8")
         assert path.stat().st_size < MAX_BYTES, title
         assert "window.__VISER_EMBED_DATA__=" in page, title
+        inner = recording_bytes(page)
         for folder in local:
             assert folder + "/" not in page, (title, folder)
+            assert (folder + "/").encode() not in inner, (title, folder)
+
+
+def recording_bytes(page: str) -> bytes:
+    """The recording a page holds, decompressed: its messages (msgpack), then its binary
+    buffers (the page carries it compressed, in base64, where no text can be searched)."""
+    import base64
+    import io
+
+    import zstandard
+
+    data = base64.b64decode(page.split("window.__VISER_EMBED_DATA__=")[1].split('"')[1])
+    return zstandard.ZstdDecompressor().stream_reader(io.BytesIO(data[8:])).read()
+
+
+def recorded_messages(page: str) -> list[dict]:
+    """The scene messages of a page's recording, in order."""
+    import msgspec
+
+    raw = recording_bytes(page)
+    payload = msgspec.msgpack.decode(raw[8 : 8 + int.from_bytes(raw[:8], "little")])
+    return [item[1] if isinstance(item, list) else item for item in payload["messages"]]
 
 
 @pytest.mark.browser
@@ -190,18 +214,8 @@ def test_a_picture_is_refused_in_another_format(tmp_path):
 
 def _recorded_visibility(rec: export.Recording) -> dict[str, list[bool]]:
     """Every visibility a recording gives each scene node, in order (from the page's data)."""
-    import base64
-    import io
-
-    import msgspec
-    import zstandard
-
-    data = base64.b64decode(rec.html.split("window.__VISER_EMBED_DATA__=")[1].split('"')[1])
-    raw = zstandard.ZstdDecompressor().stream_reader(io.BytesIO(data[8:])).read()
-    payload = msgspec.msgpack.decode(raw[8 : 8 + int.from_bytes(raw[:8], "little")])
     out: dict[str, list[bool]] = {}
-    for item in payload["messages"]:
-        message = item[1] if isinstance(item, list) else item
+    for message in recorded_messages(rec.html):
         if isinstance(message, dict) and message.get("type") == "SetSceneNodeVisibilityMessage":
             out.setdefault(message["name"], []).append(message["visible"])
     return out
