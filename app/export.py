@@ -15,8 +15,8 @@ A lesson on a URDF of the lecturer's own names it by its label (``robot``, a
 :class:`~app.robot.RobotSpec` from :func:`~app.robot.spec_from_arg`, says which file): its links
 drawn from mesh files are drawn as the meshes' bounding boxes, unless ``meshes=True`` embeds
 the meshes (the summary then says what they add to the file). No path of the lecturer's machine
-goes into the page: node names are link names, and the meshes' metadata (where trimesh keeps
-their files' paths) is dropped when they are loaded.
+goes into the page: scene nodes are named after links, and a mesh keeps neither its file's
+name nor what the file says of itself (:func:`app.robot.load_urdf_with_meshes`).
 """
 
 from __future__ import annotations
@@ -42,8 +42,10 @@ __all__ = [
     "Recording",
     "STEP_CHOICES",
     "lesson_from",
+    "lesson_robot",
     "main",
     "make_lesson",
+    "page_note",
     "record",
     "save_picture",
     "save_plot",
@@ -82,7 +84,7 @@ class Recording:
         """What became of the robot's meshes; ``include`` names the way to embed them."""
         n = len(self.mesh_links)
         if not n:
-            return "no mesh files: the robot's links are primitives"
+            return "no meshes: every link drawn is a primitive (a box, cylinder or sphere)"
         links = "1 link" if n == 1 else f"{n} links"
         if not self.meshes:
             boxes = "the bounding box of its mesh" if n == 1 else "their meshes' bounding boxes"
@@ -135,7 +137,7 @@ def make_lesson(
 
     fields = Settings(**settings)
     spec = robot if isinstance(robot, RobotSpec) else None
-    name = spec.label if spec is not None else robot
+    label = spec.label if spec is not None else robot
     if start_q is None:
         if spec is not None:
             start_q = load_robot(spec).chain.default_q()
@@ -148,7 +150,7 @@ def make_lesson(
             "dqfabrik_lesson": VERSION,
             "title": title,
             "note": note,
-            "robot": name,
+            "robot": label,
             "target": np.asarray(target, dtype=float).tolist(),
             "start_q": None if start_q is None else np.asarray(start_q, dtype=float).tolist(),
             "options": fields.options().to_dict(),
@@ -221,7 +223,7 @@ def lesson_from(name: str, robot: RobotSpec | None = None) -> dict:
         raise ValueError(
             f"{name!r} is neither a built-in lesson (python -m app export --list) nor a file"
         )
-    robots = None if robot is None else (*shipped_names(), robot.label)
+    robots = None if robot is None else (*(s.label for s in shipped_specs()), robot.label)
     try:
         return loads(path.read_bytes(), robots)
     except ValueError as exc:
@@ -232,11 +234,6 @@ def lesson_from(name: str, robot: RobotSpec | None = None) -> dict:
 
 OWN_URDF = "a lesson on a URDF of your own is exported with that URDF (--robot PATH)"
 """How the command line is told which URDF a lesson is on."""
-
-
-def shipped_names() -> tuple[str, ...]:
-    """The shipped robots' names."""
-    return tuple(s.label for s in shipped_specs())
 
 
 def lesson_robot(saved: dict, robot: RobotSpec | None = None) -> RobotSpec:
@@ -289,7 +286,13 @@ def _drawn_robot(saved: dict, robot: RobotSpec | None, meshes: bool) -> RobotSpe
 
 
 def _record(
-    saved: dict, spec: RobotSpec, *, step_seconds: float, steps: str, dark: bool, at_step
+    saved: dict,
+    spec: RobotSpec,
+    *,
+    step_seconds: float,
+    steps: str,
+    dark: bool,
+    at_step: int | None,
 ) -> Recording:
     """The recording of :func:`record` on the robot ``spec`` (its ``meshes`` as given)."""
     with contextlib.redirect_stdout(io.StringIO()):  # viser's banner: no server to visit

@@ -139,7 +139,9 @@ def test_the_command_line_lists_writes_and_refuses(tmp_path, capsys):
     assert listed == list(builtin_lessons())
     out = tmp_path / "fig.html"
     assert export.main([listed[0], "-o", str(out), "--steps", "iterations"]) == 0
-    assert out.stat().st_size > 0 and "MB" in capsys.readouterr().out
+    said = capsys.readouterr().out
+    assert out.stat().st_size > 0 and f"{out.stat().st_size / 1e6:.2f} MB" in said
+    assert "no meshes: every link drawn is a primitive" in said  # a shipped robot
     with pytest.raises(SystemExit) as exc:
         export.main(["no such lesson"])
     assert exc.value.code == 2

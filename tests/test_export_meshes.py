@@ -211,10 +211,12 @@ def test_the_command_line_exports_a_lesson_saved_on_the_page(arm, page, tmp_path
     for flag in ([], ["--meshes"]):
         path = tmp_path / f"lesson{len(flag)}.html"
         args = [str(saved), "-o", str(path), "--robot", str(arm.urdf), "--steps", "iterations"]
-        assert export.main(args + flag) == 0
+        plot = [] if flag else ["--plot", str(tmp_path / "plot.svg")]  # the plot of it, too
+        assert export.main(args + flag + plot) == 0
         out[bool(flag)] = (path, capsys.readouterr().out)
     (boxes, said), (meshes, said_meshes) = out[False], out[True]
     assert "meshes left out, 2 links" in said and "--meshes embeds them" in said
+    assert "the error plot" in said and "<svg" in (tmp_path / "plot.svg").read_text()
     added = int(
         re.search(r"\(([\d,]+) bytes more than without them\)", said_meshes)[1].replace(",", "")
     )
@@ -251,6 +253,10 @@ def test_the_page_exports_with_or_without_meshes_and_says_which(arm, page):
         assert f"{len(data) / 1e6:.2f} MB" in note
         for text in _local_texts(arm):
             assert text.encode() not in recording_bytes(data.decode()), text
+    sent.clear()
+    s._on_plot_picture(page.event)  # the error plot of a lesson on the URDF, too
+    ((name, png),) = sent.items()
+    assert name == "dqfabrik-arm-error-plot.png" and png[:8] == b"\x89PNG\r\n\x1a\n"
     s.ui_setup.robot.value = "ur5"
     s.drain()
     assert not s.ui_lessons.export_meshes.visible  # a shipped robot has no mesh files
