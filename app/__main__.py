@@ -14,6 +14,7 @@ Nothing is fetched from the internet, by the server or the page.
 
 from __future__ import annotations
 
+import math
 import sys
 import threading
 import time
@@ -37,6 +38,7 @@ from .robot import RobotSpec, load_robot, shipped_specs, spec_from_arg
 from .scene import camera_pose
 from .session import Session
 from .targets import presets
+from .worker import Turns
 
 __all__ = ["create_app", "main"]
 
@@ -82,6 +84,8 @@ def create_app(
     building: set[int] = set()
     gone: set[int] = set()
     memory.limit_arenas()  # before the sessions' threads start
+    refused = Refusals()
+    turns = Turns(TURNS)
     give_back = memory.GiveBack()
 
     @server.on_client_connect
@@ -93,11 +97,13 @@ def create_app(
                 building.add(cid)
         if taken >= max_tabs:
             client.gui.add_markdown(FULL_PAGE.format(max_tabs=max_tabs))
-            print(f"dqfabrik app: tab refused, {taken} of {max_tabs} open", flush=True)
+            line = refused.add(taken, max_tabs)
+            if line:
+                print(line, flush=True)
             return
         session = None
         try:
-            session = Session(client, specs, initial)
+            session = Session(client, specs, initial, turns=turns)
         finally:
             with lock:
                 building.discard(cid)
@@ -120,6 +126,29 @@ def create_app(
             give_back.soon()
 
     return sessions
+
+
+class Refusals:
+    """The lecturer's line for tabs turned away: the first at once, then at most one every
+    ``every`` seconds with how many were turned away since (a hall of idle tabs reloading
+    must not flood the terminal)."""
+
+    def __init__(self, every: float = 10.0, clock=time.monotonic) -> None:
+        self.every, self.clock = every, clock
+        self._lock = threading.Lock()
+        self._since = 0
+        self._last = -math.inf
+
+    def add(self, taken: int, max_tabs: int) -> str:
+        """Count one refusal; the line to print now, or ``""``."""
+        with self._lock:
+            self._since += 1
+            now = self.clock()
+            if now - self._last < self.every:
+                return ""
+            count, self._since, self._last = self._since, 0, now
+        tabs = "a tab" if count == 1 else f"{count} tabs"
+        return f"dqfabrik app: {tabs} turned away, {taken} of {max_tabs} open (--max-tabs)"
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -153,6 +182,9 @@ def main(argv: list[str] | None = None) -> None:
     except KeyboardInterrupt:
         server.stop()
 
+
+TURNS = 1
+"""Tabs whose jobs run at once (:class:`~app.worker.Turns`); the others wait their turn."""
 
 STATUS_EVERY = 2.0
 """Seconds between the server's looks at how many tabs are open."""

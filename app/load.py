@@ -29,6 +29,7 @@ import argparse
 import asyncio
 import contextlib
 import io
+import math
 import os
 import statistics
 import subprocess
@@ -241,25 +242,32 @@ def _stats(values: list[float]) -> str:
     return f"median {statistics.median(ms):.0f} ms, p90 {p90:.0f} ms ({len(ms)} of {len(values)})"
 
 
-async def _class(server: ServerProcess, tabs: int, moves: int) -> tuple[list, list, float]:
-    clients = [FakeTab(server.url, PROTOCOL) for _ in range(tabs)]
+async def _class(
+    url: str, tabs: int, moves: int, server: ServerProcess | None
+) -> tuple[list, list, float]:
+    clients = [FakeTab(url, PROTOCOL) for _ in range(tabs)]
     await asyncio.gather(*(c.open() for c in clients))
     await asyncio.sleep(2.0)  # every tab's first lesson drawn
-    cpu = server.cpu_seconds()
+    cpu = server.cpu_seconds() if server else math.nan
     results = await asyncio.gather(*(c.drag(moves) for c in clients))
-    cpu = server.cpu_seconds() - cpu
+    cpu = server.cpu_seconds() - cpu if server else math.nan
     await asyncio.gather(*(c.close() for c in clients))
     return [r[0] for r in results], [r[1] for r in results], cpu
 
 
-def run_class(robot: str = "ur5", tabs: int = 30, moves: int = 20, budget: bool = True) -> dict:
+def run_class(
+    robot: str = "ur5", tabs: int = 30, moves: int = 20, budget: bool = True, url: str = ""
+) -> dict:
     """``tabs`` tabs drag at once; per tab, last move shown and release drawn (s), and the
-    server's CPU time over the drags (s)."""
-    server = ServerProcess(robot, max_tabs=tabs + 5, budget=budget)
+    server's CPU time over the drags (s). ``url``: the tabs join a server that runs already
+    (``ws://host:port``, a reverse proxy's for one; its CPU is not measured) instead of one
+    started here."""
+    server = None if url else ServerProcess(robot, max_tabs=tabs + 5, budget=budget)
     try:
-        shown, drawn, cpu = asyncio.run(_class(server, tabs, moves))
+        shown, drawn, cpu = asyncio.run(_class(url or server.url, tabs, moves, server))
     finally:
-        server.stop()
+        if server is not None:
+            server.stop()
     return {
         "tabs": tabs,
         "moves": moves,
@@ -444,6 +452,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--scenario", choices=SCENARIOS + ("all",), default="all")
     parser.add_argument("--no-budget", action="store_true",
                         help="switch the message budget off (to compare)")  # fmt: skip
+    parser.add_argument("--url", default="", help="class scenario only: join a server that "
+                        "runs already, e.g. a reverse proxy's ws://host:8000")  # fmt: skip
     parser.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--max-tabs", type=int, default=40, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -451,13 +461,15 @@ def main(argv: list[str] | None = None) -> None:
         _serve_until_stdin_closes(args.robot, args.max_tabs, budget=not args.no_budget)
         return
     if args.scenario in ("class", "all"):
-        r = run_class(args.robot, args.tabs, args.moves, budget=not args.no_budget)
-        print(f"class: {r['tabs']} tabs drag at once ({r['moves']} updates each), {args.robot}")
+        r = run_class(args.robot, args.tabs, args.moves, not args.no_budget, args.url)
+        where = f"at {args.url}" if args.url else args.robot
+        print(f"class: {r['tabs']} tabs drag at once ({r['moves']} updates each), {where}")
         print(f"  last move shown: {_stats(r['last_move_shown_s'])}")
         print(f"  release drawn:   {_stats(r['release_drawn_s'])}")
-        moves = r["tabs"] * (r["moves"] + 1)
-        print(f"  server CPU over the drags: {r['server_cpu_s']:.1f} s, "
-              f"{1e3 * r['server_cpu_s'] / moves:.1f} ms per update sent")  # fmt: skip
+        if not args.url:
+            moves = r["tabs"] * (r["moves"] + 1)
+            print(f"  server CPU over the drags: {r['server_cpu_s']:.1f} s, "
+                  f"{1e3 * r['server_cpu_s'] / moves:.1f} ms per update sent")  # fmt: skip
     if args.scenario in ("flood", "all"):
         r = run_flood(args.robot, moves=args.moves, budget=not args.no_budget)
         print(f"flood: one client sends about 1,000 updates a second, one tab drags, {args.robot}")

@@ -16,6 +16,7 @@ test drives every step and asserts outcomes, never which thread came first.
 from __future__ import annotations
 
 import logging
+import math
 import re
 import threading
 import time
@@ -61,7 +62,7 @@ from .scene import (
     frame_points,
 )
 from .traceview import LESSON_METHODS, METHOD_LABELS, METHODS, arm_method
-from .worker import LatestWorker
+from .worker import LatestWorker, Turns
 
 __all__ = ["Published", "Session"]
 
@@ -75,6 +76,8 @@ COMPARE_GAP = 1.3
 """Each compare arm stands this many robot sizes to the right of the one before it."""
 PICTURE_SIZE = (1280, 720)
 """A picture of the 3D view for a slide (width, height)."""
+PANEL_PERIOD = 0.2
+"""Seconds between two updates of the typed pose fields and the joint bars during a drag."""
 MAX_GESTURE_EVENTS = 16
 """Gizmo events that may wait for a tab's worker (updates and repeats are folded first)."""
 SETUP_NAMES = ("method", "compare", "compare_with", "compare_third", "paper_vs_beyond", "points",
@@ -137,6 +140,7 @@ class Session:
         *,
         threaded: bool = True,
         clock: Callable[[], float] = time.monotonic,
+        turns: Turns | None = None,
     ) -> None:
         self.target = target
         self.threaded = threaded
@@ -164,6 +168,8 @@ class Session:
         self._writing: str | None = None
         self._settings = settings or Settings()
         self._kept: dict[str, object] = {}  # the value each refusal message says is kept
+        self._clock = clock
+        self._panel_at: dict[str, float] = {}  # when the drag's panel copies were last sent
         # Gizmo events from the event loop, waiting for the worker (see _on_gizmo).
         self._gestures: list[tuple] = []
         self._gestures_lock = threading.Lock()
@@ -189,7 +195,7 @@ class Session:
         )
         self._builtin = builtin_lessons()
         self.ui_lessons = panel.lessons_folder(gui, list(self._builtin))
-        self.worker = _worker(self, threaded)
+        self.worker = _worker(self, threaded, turns)
         self._wire()
         self.worker.submit("robot", initial)
 
@@ -465,7 +471,7 @@ class Session:
                 job = lesson.gesture_update(pose)
             else:
                 return
-            if pose is not None:
+            if pose is not None and (phase == "end" or self._panel_due()):
                 self._sync_fields(pose)
             if job is not None:
                 self._submit(job)
@@ -954,10 +960,12 @@ class Session:
             if self.ui_lesson.projector.value:  # the caption in the step panel
                 self.ui_projector.caption.content = panel.caption_html(_caption(d))
             shown = d.q[methods[0]]
-            self.ui_joints.bars.content = joint_bars_html(lesson.chain, shown)
+            if not d.following or self._panel_due("bars"):
+                self.ui_joints.bars.content = joint_bars_html(lesson.chain, shown)
             if not lesson.teaching and not d.following:
-                # While a drag goes on the joint bars follow the arm; the sliders (six or seven
-                # messages a move) catch up when the drag ends.
+                # While a drag goes on the joint bars follow the arm (at most every
+                # PANEL_PERIOD); the sliders (six or seven messages a move) catch up when the
+                # drag ends.
                 self._show_sliders(shown)
             scene.other.points.draw(None)
             scene.third.points.draw(None)
@@ -1080,6 +1088,16 @@ class Session:
             scene.gizmo.wxyz, scene.gizmo.position = wxyz, pos
         self._sync_fields(pose)
 
+    def _panel_due(self, what: str = "fields") -> bool:
+        """Whether the panel's copy of the drag (``"fields"``: the typed pose; ``"bars"``: the
+        joint bars) is due again: at most every :data:`PANEL_PERIOD` while a drag goes on, so
+        a move sends the arm's joints and little else (the release shows it all)."""
+        now = self._clock()
+        if now - self._panel_at.get(what, -math.inf) < PANEL_PERIOD:
+            return False
+        self._panel_at[what] = now
+        return True
+
     def _sync_fields(self, pose: np.ndarray) -> None:
         if self.fields.pending("target"):
             return  # being typed in: its commit decides what the fields show
@@ -1172,7 +1190,9 @@ def lesson_camera(robot: Robot, lesson: Lesson, offset: np.ndarray, aspect: floa
     return frame_points(points, top=lesson.planar is not None, aspect=aspect)
 
 
-def _worker(session: Session, threaded: bool) -> LatestWorker:
+def _worker(session: Session, threaded: bool, turns: Turns | None) -> LatestWorker:
+    # Solves and the circle take turns with the other tabs' (a gesture's handling is short and
+    # leads to its solve; a robot's loading and a lesson file's opening are rarer).
     return LatestWorker(
         {
             "robot": session._load,
@@ -1184,6 +1204,8 @@ def _worker(session: Session, threaded: bool) -> LatestWorker:
         },
         name=f"dqfabrik-session-{id(session):x}",
         threaded=threaded,
+        turns=turns,
+        in_turn=("lesson", "follow", "circle"),
     )
 
 

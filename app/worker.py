@@ -1,7 +1,8 @@
 """One worker per tab that runs only the newest pending job of each kind. No viser.
 
 Slow solves never queue up behind each other: a job submitted while another of its kind waits
-replaces it, so the newest target wins.
+replaces it, so the newest target wins. The tabs' workers take :class:`Turns`: a few jobs run
+at once, the others wait in the order they asked, without holding the interpreter.
 
 The worker runs its jobs on a thread of its own, or (``threaded=False``, for tests) holds them
 until :meth:`LatestWorker.run_pending` runs them in the calling thread: a test then decides
@@ -10,15 +11,62 @@ when jobs run and sees exactly which ones wait, without racing a thread.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import threading
 import time
-from collections.abc import Callable
+from collections import deque
+from collections.abc import Callable, Collection, Iterator
 from typing import Any
 
-__all__ = ["LatestWorker"]
+__all__ = ["LatestWorker", "Turns"]
 
 log = logging.getLogger(__name__)
+
+
+class Turns:
+    """Tabs served in turn: at most ``slots`` jobs at once across the workers that share this,
+    the others waiting first come, first served.
+
+    Thirty tabs' workers that each run as soon as they have a job share Python's interpreter
+    lock with viser's event loop, which reads every tab's socket: with thirty threads asking
+    for it, the loop got a thirtieth of the time, the tabs' newest moves waited unread in the
+    sockets, and each worker drew moves that were already stale. A waiting worker sleeps on
+    an event of its own (it holds neither the lock nor the interpreter), and a finished job
+    hands its slot to the longest waiting one, so no tab waits behind another's backlog.
+    """
+
+    def __init__(self, slots: int = 1) -> None:
+        self._lock = threading.Lock()
+        self._free = slots
+        self._waiting: deque[threading.Event] = deque()
+
+    @contextlib.contextmanager
+    def turn(self) -> Iterator[None]:
+        """Wait for a slot (first come, first served), hold it for the ``with`` block."""
+        with self._lock:
+            ready = None
+            if self._free > 0 and not self._waiting:
+                self._free -= 1
+            else:
+                ready = threading.Event()
+                self._waiting.append(ready)
+        if ready is not None:
+            ready.wait()
+        try:
+            yield
+        finally:
+            with self._lock:
+                if self._waiting:
+                    self._waiting.popleft().set()  # the slot passes on, never freed between
+                else:
+                    self._free += 1
+
+    @property
+    def waiting(self) -> int:
+        """Workers waiting for a slot."""
+        with self._lock:
+            return len(self._waiting)
 
 
 class LatestWorker:
@@ -28,7 +76,8 @@ class LatestWorker:
     pending they run in the order of ``handlers`` (a robot switch before a solve). A submit
     never blocks, and a job never runs twice in parallel: the newest target wins.
 
-    ``threaded=True`` (the app): one daemon thread runs the jobs as they come.
+    ``threaded=True`` (the app): one daemon thread runs the jobs as they come; with ``turns``,
+    the jobs of the kinds in ``in_turn`` each take a turn first (:class:`Turns`).
     ``threaded=False`` (tests): no thread; submitted jobs wait (each replacing the pending job
     of its kind, as with the thread) until :meth:`run_pending` runs them in the caller's thread.
     """
@@ -39,8 +88,12 @@ class LatestWorker:
         name: str = "worker",
         *,
         threaded: bool = True,
+        turns: Turns | None = None,
+        in_turn: Collection[str] = (),
     ) -> None:
         self._handlers = dict(handlers)
+        self._turns = turns
+        self._in_turn = frozenset(in_turn)
         self._pending: dict[str, Any] = {}
         self._cond = threading.Condition()
         self._running = False
@@ -137,8 +190,14 @@ class LatestWorker:
         return kind, payload
 
     def _execute(self, kind: str, payload: Any) -> None:
+        turn = (
+            self._turns.turn()
+            if self._turns is not None and kind in self._in_turn
+            else contextlib.nullcontext()
+        )
         try:
-            self._handlers[kind](payload)
+            with turn:
+                self._handlers[kind](payload)
         except Exception:  # a failing job must not kill the session's worker
             log.exception("dqfabrik app: job %r failed", kind)
         finally:

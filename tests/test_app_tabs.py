@@ -92,7 +92,7 @@ def test_a_tab_that_closes_while_its_session_is_built_gives_its_place_back(monke
     server, built = _FakeServer(), []
 
     class FakeSession:
-        def __init__(self, client, specs, initial) -> None:
+        def __init__(self, client, specs, initial, turns=None) -> None:
             self.closed = False
             built.append(self)
             if client.client_id == 1:  # the tab closes during the build
@@ -121,7 +121,7 @@ def test_a_tab_that_closes_while_its_session_is_built_gives_its_place_back(monke
 
 def test_a_tab_beyond_the_cap_is_shown_why(monkeypatch):
     server = _FakeServer()
-    monkeypatch.setattr(app_main, "Session", lambda client, specs, initial: SimpleNamespace())
+    monkeypatch.setattr(app_main, "Session", lambda *_, **__: SimpleNamespace())
     sessions = app_main.create_app(server, spec_from_arg("ur5"), max_tabs=1)
     (connect,) = server.connect
     connect(_client(1))
@@ -161,3 +161,49 @@ def test_give_back_trims_after_a_request():
     give_back.soon()
     assert give_back.ran.wait(30)
     assert give_back.runs >= 1
+
+
+def test_tabs_turned_away_are_counted_in_one_line_every_ten_seconds():
+    now = [0.0]
+    refused = app_main.Refusals(every=10.0, clock=lambda: now[0])
+    assert refused.add(40, 40) == "dqfabrik app: a tab turned away, 40 of 40 open (--max-tabs)"
+    assert [refused.add(40, 40) for _ in range(459)] == [""] * 459
+    now[0] = 10.0
+    assert refused.add(40, 40) == ("dqfabrik app: 460 tabs turned away, 40 of 40 open (--max-tabs)")
+
+
+def test_turns_are_taken_first_come_first_served():
+    """One slot: while a job holds it, later jobs wait in the order they asked, and each
+    finished job hands the slot to the longest waiting one."""
+    import threading
+
+    from app.worker import Turns
+
+    turns, order, steps = Turns(1), [], []
+    release_first = threading.Event()
+
+    def job(name: str, hold: threading.Event | None = None) -> None:
+        with turns.turn():
+            order.append(name)
+            if hold is not None:
+                hold.wait(60)
+
+    first = threading.Thread(target=job, args=("first", release_first))
+    first.start()
+    while not order:  # the first job holds the slot
+        threading.Event().wait(0.001)
+    waiters = []
+    for name in ("second", "third"):
+        t = threading.Thread(target=job, args=(name,))
+        t.start()
+        waiters.append(t)
+        while turns.waiting < len(waiters):  # it waits, in this order
+            threading.Event().wait(0.001)
+    steps.append(list(order))
+    release_first.set()
+    for t in (first, *waiters):
+        t.join(60)
+    assert steps == [["first"]] and order == ["first", "second", "third"]
+    assert turns.waiting == 0
+    with turns.turn():  # the slot is free again
+        pass
