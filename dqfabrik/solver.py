@@ -25,7 +25,6 @@ __all__ = ["solve", "solve_batch"]
 
 _MAX_SEED = 2**64 - 1
 _MODES = {False: 0, True: 1}
-_SHAPES = ((3,), (8,), (4, 4))
 STAGE_NAMES = np.array([s.value for s in Stage])
 """Trace stage names by the kernel's stage codes."""
 TRACE_MODES = {False: 0, True: 1, "stage": 1, "joint": 2}
@@ -54,16 +53,19 @@ def _options(options: Options | None, overrides: dict) -> Options:
         raise DQFabrikError(f"options must be a dqfabrik.Options, got {type(options).__name__}")
     if not overrides:
         return options
+    # Keyed by the options' identity (the entry holds them, so no other object can take their
+    # id) and the overrides with their types (True is not 1): no Python-level hash per call.
     try:
-        key = (options, tuple((k, type(v), v) for k, v in overrides.items()))
-        hash(key)
+        key = (id(options), tuple(overrides.items()), tuple(map(type, overrides.values())))
+        hit = _OPTIONS.get(key)
     except TypeError:
         return options.replace(**overrides)  # unhashable values: checked (and refused) there
-    out = _OPTIONS.get(key)
-    if out is None:
-        if len(_OPTIONS) >= 256:  # a GUI sweeping a tolerance must not grow this forever
-            _OPTIONS.clear()
-        out = _OPTIONS[key] = options.replace(**overrides)
+    if hit is not None and hit[0] is options:
+        return hit[1]
+    if len(_OPTIONS) >= 256:  # a GUI sweeping a tolerance must not grow this forever
+        _OPTIONS.clear()
+    out = options.replace(**overrides)
+    _OPTIONS[key] = (options, out)
     return out
 
 
@@ -140,9 +142,11 @@ def _check_status(status: np.ndarray, raw: np.ndarray, what: str) -> None:
 def _start(chain: Chain, q0: object, n: int, limits: bool, batch: bool) -> np.ndarray:
     """The start configurations ``(n, dof)`` (rad): ``q0`` checked, or the default."""
     if q0 is None:
-        default = _per_chain(chain).get("default_q")
+        per_chain = _per_chain(chain)
+        default = per_chain.get("default_q")
         if default is None:
-            default = _per_chain(chain)["default_q"] = chain.default_q()[None]
+            default = per_chain["default_q"] = chain.default_q()[None]
+            per_chain["default_q1"] = default[0]  # solve()'s short way
         return default if n == 1 else np.repeat(default, n, axis=0)
     if (
         not batch
@@ -259,29 +263,35 @@ def solve(
     # short way: this function's own Python is what a solve costs beside the kernel's, most
     # of all when other work has just evicted it from the caches.
     mode = _MODES.get(trace) if type(trace) is bool else _trace_mode(trace)
-    if (
-        type(target) is np.ndarray
-        and target.dtype == np.float64
-        and target.shape in _SHAPES
-        and target.flags.c_contiguous
-    ):
-        raw = target.reshape(1, -1)
-    else:
-        raw = _raw_targets(target, batch=False)
-    has_ori = raw.shape[1] != 3
+    raw = None
+    if type(target) is np.ndarray and target.dtype == np.float64 and target.flags.c_contiguous:
+        if target.ndim == 1 and (target.shape[0] == 3 or target.shape[0] == 8):
+            raw = target
+        elif target.shape == (4, 4):
+            raw = target.reshape(16)
+    if raw is None:
+        raw = _raw_targets(target, batch=False)[0]
+    has_ori = raw.shape[0] != 3
     per_chain = _per_chain(chain)
-    if q0 is None and "default_q" in per_chain:
-        q_start = per_chain["default_q"][0]
-    else:
+    q_start = per_chain.get("default_q1") if q0 is None else None
+    if q_start is None:
         q_start = _start(chain, q0, 1, opt.limits, batch=False)[0]
-    setup = per_chain.get((opt.solver_key, opt.orientation and has_ori, mode))
-    tb, st = setup or _kernel_setup(chain, opt, opt.orientation and has_ori, mode)
+    # The kernel's tables and settings for these options, by their identity (the entry holds
+    # them); else made or found by value (_kernel_setup).
+    key = (id(opt), opt.orientation and has_ori, mode)
+    setup = per_chain.get(key)
+    if setup is not None and setup[0] is opt:
+        tb, st = setup[1], setup[2]
+    else:
+        tb, st = _kernel_setup(chain, opt, opt.orientation and has_ori, mode)
+        per_chain[key] = (opt, tb, st)
     rows = _trace_rows(tb, st, opt, mode, chain.dof) if mode else 0
-    status, q, limited, stats, errs, tr, used = kernel.solve_one(
-        tb, st, raw[0], q_start, seed, rows, compiled=compiled
+    fn, use = kernel._entry("solve_one", compiled)
+    status, q, limited, stats, errs, tr, used = kernel._solve_one(
+        fn, use, tb, st, raw, q_start, seed, rows
     )
     if status != _targets.OK:
-        _check_status(np.array([status]), raw, "target")
+        _check_status(np.array([status]), raw[None], "target")
     it, attempts, converged, answer, n_rows = stats.tolist()
     pos, ori = errs.tolist()
     return IKResult(
