@@ -97,3 +97,18 @@ def live_session(robot: str | None = None):
     finally:
         session.close()
         server.stop()
+
+
+def three_joints(tip: str = "tool") -> str:
+    """URDF joints of a 3-joint test arm (m, rad): ``base`` -z-> ``upper`` -y-> ``fore`` -y->
+    ``tip``, 0.1, 0.4 and 0.3 m apart; the links are the caller's."""
+    return f"""  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/>
+  </joint>
+  <joint name="j2" type="revolute"><parent link="upper"/><child link="fore"/>
+    <origin xyz="0 0 0.4"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/>
+  </joint>
+  <joint name="j3" type="revolute"><parent link="fore"/><child link="{tip}"/>
+    <origin xyz="0.3 0 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/>
+  </joint>
+"""

@@ -16,24 +16,20 @@ from hypothesis import strategies as st
 
 import dqfabrik
 from app.robot import load_robot, load_urdf_with_meshes, spec_from_arg
+from tests.helpers import three_joints
 
-ARM = """<?xml version="1.0"?>
+ARM = (
+    """<?xml version="1.0"?>
 <robot name="mesh_arm">
   <link name="base"/>
   <link name="upper"><visual><geometry><mesh filename="MESH"/></geometry></visual></link>
   <link name="fore"><visual><geometry><box size="0.05 0.05 0.3"/></geometry></visual></link>
   <link name="tool"/>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>
-    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/>
-  </joint>
-  <joint name="j2" type="revolute"><parent link="upper"/><child link="fore"/>
-    <origin xyz="0 0 0.4"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/>
-  </joint>
-  <joint name="j3" type="revolute"><parent link="fore"/><child link="tool"/>
-    <origin xyz="0.3 0 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/>
-  </joint>
-</robot>
 """
+    + three_joints("tool")
+    + """</robot>
+"""
+)
 
 
 @pytest.fixture

@@ -18,10 +18,12 @@ from app.robot import (
     simplify,
     spec_from_arg,
 )
+from tests.helpers import three_joints
 
 DATA = Path(__file__).resolve().parent / "data"
 
-ARM = """<?xml version="1.0"?>
+ARM = (
+    """<?xml version="1.0"?>
 <robot name="mesh_arm">
   <link name="base"><visual><geometry><mesh filename="package://mesh_arm/meshes/base.stl"/>
   </geometry></visual></link>
@@ -32,21 +34,15 @@ ARM = """<?xml version="1.0"?>
   </link>
   <link name="finger"/>
   <link name="tool"/>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>
-    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/>
-  </joint>
-  <joint name="j2" type="revolute"><parent link="upper"/><child link="fore"/>
-    <origin xyz="0 0 0.4"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/>
-  </joint>
-  <joint name="j3" type="revolute"><parent link="fore"/><child link="tool"/>
-    <origin xyz="0.3 0 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/>
-  </joint>
-  <joint name="grip" type="prismatic"><parent link="fore"/><child link="finger"/>
+"""
+    + three_joints("tool")
+    + """  <joint name="grip" type="prismatic"><parent link="fore"/><child link="finger"/>
     <origin xyz="0.1 0 0"/><axis xyz="0 0 1"/>
     <limit lower="0.01" upper="0.04" effort="1" velocity="1"/>
   </joint>
 </robot>
 """
+)
 
 
 def make_mesh_arm(tmp_path: Path) -> Path:

@@ -24,14 +24,15 @@ import viser
 from app import export
 from app.robot import load_robot, load_urdf_with_meshes, shipped_specs, spec_from_arg
 from app.session import Session
-from tests.helpers import ROOT
+from tests.helpers import ROOT, three_joints
 from tests.test_browser import (  # noqa: F401 - the fixture is used by name
     SHOTS_ENV,
     browser,
 )
 from tests.test_export import play_offline, recorded_messages, recording_bytes
 
-ARM = """<?xml version="1.0"?>
+ARM = (
+    """<?xml version="1.0"?>
 <robot name="lecturer_arm">
   <material name="blue"><color rgba="0.3 0.45 0.8 1"/></material>
   <material name="grey"><color rgba="0.6 0.6 0.6 1"/></material>
@@ -43,17 +44,11 @@ ARM = """<?xml version="1.0"?>
     <material name="blue"/></visual></link>
   <link name="hand"><visual><origin xyz="0.04 0 0"/><geometry><box size="0.08 0.05 0.05"/>
     </geometry><material name="grey"/></visual></link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>
-    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/>
-  </joint>
-  <joint name="j2" type="revolute"><parent link="upper"/><child link="fore"/>
-    <origin xyz="0 0 0.4"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/>
-  </joint>
-  <joint name="j3" type="revolute"><parent link="fore"/><child link="hand"/>
-    <origin xyz="0.3 0 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/>
-  </joint>
-</robot>
 """
+    + three_joints("hand")
+    + """</robot>
+"""
+)
 MESH_LINKS = ("upper", "fore")
 
 
