@@ -430,6 +430,8 @@ class Session:
         scene = self._scene
         if scene is None or self._closed or event.target is not scene.gizmo:
             return
+        if event.phase == "start":  # at once: a typed pose due meanwhile must not commit
+            self.fields.cancel("target")  # the drag replaces a typed, uncommitted pose
         item = (event.phase, np.array(scene.gizmo.wxyz), np.array(scene.gizmo.position), scene)
         with self._gestures_lock:
             waiting = self._gestures
@@ -453,7 +455,6 @@ class Session:
             if lesson is None or scene is not self._scene:
                 return  # the robot changed meanwhile: the event was for its old gizmo
             if phase == "start":
-                self.fields.cancel("target")  # the drag replaces a typed, uncommitted pose
                 lesson.gesture_start()
                 self._draw()
                 return

@@ -194,9 +194,9 @@ def test_dragging_is_not_blocked_by_a_run(app):
             pose = a.copy()
             pose[0, 3] += 0.05 * t
             drag(server, *pose_parts(pose))
-            assert s.drain() == 1  # this move's follow solve
+            assert s.drain() == 2  # this move's gesture, then its follow solve
         release(server)
-        assert s.drain() == 1
+        assert s.drain() == 2  # the release, then the lesson's solve
         kinds = [q.kind for q in s.published[before:]]
         assert kinds == ["follow"] * 5 + ["lesson"]
         assert p.running and "Solving 1,000 targets" in p.status.content

@@ -140,20 +140,24 @@ def _rss_mib() -> float:
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's malloc_trim")
 def test_trim_gives_freed_heap_pages_back():
-    """60 MB in 100 kB blocks (below glibc's mmap threshold: they live in the heap), each
-    followed by a small block that stays, then freed: the heap cannot shrink from its top,
-    so the memory stays with the process until trim() hands the free pages back."""
+    """80 MB in 100 kB blocks (below glibc's mmap threshold: they live in the heap), each
+    followed by a small block that stays, then freed: the heap cannot shrink from its top, so
+    without trim() the freed pages stay with the process. After it, at least half of the
+    80 MB is back with the system."""
     if memory._LIBC is None:
         pytest.skip("no glibc")
+    memory.trim()
+    start = _rss_mib()
     big, small = [], []
-    for _ in range(600):
+    for _ in range(800):
         big.append(bytearray(os.urandom(100_000)))
         small.append(bytearray(600))
+    grown = _rss_mib() - start
+    assert grown > 60
     del big
-    held = _rss_mib()
     assert memory.trim()
-    assert _rss_mib() < held - 30
-    assert len(small) == 600
+    assert _rss_mib() - start < 0.5 * grown
+    assert len(small) == 800
 
 
 def test_give_back_trims_after_a_request():
