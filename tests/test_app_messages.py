@@ -56,3 +56,43 @@ def test_a_drag_move_sends_only_what_changed(monkeypatch):
         s.drain()
         released = {getattr(m, "uuid", None) for m in sent.log}
         assert sliders <= released  # the sliders catch up with the arm on release
+
+
+def test_the_panel_follows_a_drag_five_times_a_second(monkeypatch):
+    """On the session's clock, moves 50 ms apart: the joint bars and the typed pose fields are
+    sent with the first move and then every 0.2 s (moves 1, 5, 9 of 10), not with every move;
+    the release sends both with the released pose."""
+    import viser
+
+    from app.robot import shipped_specs
+    from app.session import PANEL_PERIOD, Session
+
+    now = [0.0]
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    specs = shipped_specs()
+    s = Session(server, specs, next(x for x in specs if x.label == "ur5"), threaded=False,
+                clock=lambda: now[0])  # fmt: skip
+    try:
+        assert s.wait_ready()
+        sent = _Sent(monkeypatch)
+        bars, fields = s.ui_joints.bars._impl.uuid, s.ui_target.position._impl.uuid
+        moves = _path(s.lesson.target, 10, 0.1)
+        grab(server)
+        s.drain()
+        shown = []
+        for i, (wxyz, position) in enumerate(moves):
+            now[0] = 100.0 + i * PANEL_PERIOD / 4
+            sent.log.clear()
+            drag(server, wxyz, position)
+            s.drain()
+            uuids = {getattr(m, "uuid", None) for m in sent.log}
+            shown.append((bars in uuids, fields in uuids))
+        assert shown == [(i % 4 == 0, i % 4 == 0) for i in range(10)]
+        sent.log.clear()
+        release(server)
+        s.drain()
+        uuids = {getattr(m, "uuid", None) for m in sent.log}
+        assert bars in uuids and fields in uuids
+    finally:
+        s.close()
+        server.stop()
