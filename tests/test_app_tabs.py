@@ -160,11 +160,18 @@ def test_trim_gives_freed_heap_pages_back():
     assert len(small) == 800
 
 
-def test_give_back_trims_after_a_request():
-    give_back = memory.GiveBack(delay=0.01)
+def test_give_back_trims_once_for_a_burst_of_requests():
+    """Each request moves the one waiting trim later (a burst of closing tabs costs one
+    collection); the trim itself is run here, in this thread, not waited for."""
+    give_back = memory.GiveBack(delay=3600.0)
     give_back.soon()
-    assert give_back.ran.wait(30)
-    assert give_back.runs >= 1
+    first = give_back._timer
+    give_back.soon()
+    second = give_back._timer
+    assert first is not second and first.finished.is_set() and not second.finished.is_set()
+    second.cancel()
+    give_back._run()
+    assert give_back.runs == 1 and give_back.ran.is_set() and give_back._timer is None
 
 
 def test_tabs_turned_away_are_counted_in_one_line_every_ten_seconds():
