@@ -179,25 +179,25 @@ class LatestWorker:
         if thread is not None and threading.current_thread() is not thread:
             thread.join(timeout)
 
-    def _take(self) -> tuple[str, Any] | None:
-        """The next job to run, marked as running (caller holds the condition)."""
+    def _take(self, kinds: Collection[str] | None = None) -> tuple[str, Any] | None:
+        """The next job to run (of ``kinds`` only, if given), marked as running (caller holds
+        the condition)."""
         if self._closed or not self._pending:
             return None
-        kind = next(k for k in self._handlers if k in self._pending)
+        kind = next(
+            (k for k in self._handlers if k in self._pending and (kinds is None or k in kinds)),
+            None,
+        )
+        if kind is None:
+            return None
         payload = self._pending.pop(kind)
         self._running = True
         self.ran[kind] += 1
         return kind, payload
 
     def _execute(self, kind: str, payload: Any) -> None:
-        turn = (
-            self._turns.turn()
-            if self._turns is not None and kind in self._in_turn
-            else contextlib.nullcontext()
-        )
         try:
-            with turn:
-                self._handlers[kind](payload)
+            self._handlers[kind](payload)
         except Exception:  # a failing job must not kill the session's worker
             log.exception("dqfabrik app: job %r failed", kind)
         finally:
@@ -213,6 +213,15 @@ class LatestWorker:
                 if self._closed:
                     self._cond.notify_all()
                     return
-                job = self._take()
+                kind = next(k for k in self._handlers if k in self._pending)
+                job = None if self._turns is not None and kind in self._in_turn else self._take()
             if job is not None:
                 self._execute(*job)
+                continue
+            # A job that takes turns is taken once the turn has come, so it is the newest of
+            # its kind then (moves that came while the tab waited replaced it).
+            with self._turns.turn():
+                with self._cond:
+                    job = self._take(self._in_turn)
+                if job is not None:
+                    self._execute(*job)

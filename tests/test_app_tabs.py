@@ -218,3 +218,26 @@ def test_turns_are_taken_first_come_first_served():
     assert turns.waiting == 0
     with turns.turn():  # the slot is free again
         pass
+
+
+def test_a_job_that_waits_for_its_turn_runs_the_newest_move():
+    """A tab's worker waits for its turn before it takes a job: the moves that came while it
+    waited replace the job, and it solves the newest only (taken first, it would solve a
+    stale move, then the newest)."""
+    import threading
+
+    from app.worker import LatestWorker, Turns
+
+    turns, seen = Turns(1), []
+    worker = LatestWorker({"follow": seen.append}, threaded=True, turns=turns, in_turn=("follow",))
+    try:
+        with turns.turn():  # another tab's job holds the only slot
+            worker.submit("follow", 1)
+            while turns.waiting < 1:  # the worker waits for its turn
+                threading.Event().wait(0.001)
+            worker.submit("follow", 2)
+            worker.submit("follow", 3)
+        assert worker.wait_idle(60)
+        assert seen == [3] and worker.dropped["follow"] == 2
+    finally:
+        worker.close()
