@@ -16,11 +16,16 @@ CPU time and memory are read from ``/proc`` (Linux). Scenarios (one or several w
 * ``flood``: one client sends gizmo updates without pause while one tab drags; that tab's
   *move shown* (from each update to the next redraw of its arm) and whether the flooder was
   closed.
+* ``idle``: 500 idle tabs held (each reported its camera, then only reads), then a new tab: how
+  long until it is ready or turned away; the server's memory before, held and after.
+* ``uploads``: 100 tabs each leave a 1 MB upload nine tenths sent, then close; the server's
+  memory before the tabs, with them, with the uploads and after.
 
 Figures are medians and 90th percentiles over tabs (class) or moves (flood). Usage::
 
-    python -m app.load                          # both scenarios, 30 tabs, ur5
+    python -m app.load                          # every scenario, 30 tabs, ur5
     python -m app.load --scenario class --tabs 50 --robot puma560
+    python -m app.load --scenario class --url ws://hall:8000   # a server or proxy that runs
 """
 
 from __future__ import annotations
