@@ -88,6 +88,10 @@ def create_app(
     turns = Turns(TURNS)
     give_back = memory.GiveBack()
 
+    def let_go(session: Session) -> None:
+        session.close()
+        give_back.soon()  # its memory, once a burst of closes is over
+
     @server.on_client_connect
     def _(client: viser.ClientHandle) -> None:
         cid = client.client_id
@@ -112,8 +116,7 @@ def create_app(
                 if not left:
                     sessions[cid] = session
             if left and session is not None:
-                session.close()
-                give_back.soon()
+                let_go(session)
 
     @server.on_client_disconnect
     def _(client: viser.ClientHandle) -> None:
@@ -122,8 +125,7 @@ def create_app(
             if session is None and client.client_id in building:
                 gone.add(client.client_id)
         if session is not None:
-            session.close()
-            give_back.soon()
+            let_go(session)
 
     return sessions
 

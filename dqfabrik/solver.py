@@ -286,9 +286,8 @@ def solve(
         tb, st = _kernel_setup(chain, opt, opt.orientation and has_ori, mode)
         per_chain[key] = (opt, tb, st)
     rows = _trace_rows(tb, st, opt, mode, chain.dof) if mode else 0
-    fn, use = kernel._entry("solve_one", compiled)
-    status, q, limited, stats, errs, tr, used = kernel._solve_one(
-        fn, use, tb, st, raw, q_start, seed, rows
+    status, q, limited, stats, errs, tr, used = kernel.solve_one(
+        tb, st, raw, q_start, seed, rows, compiled=compiled
     )
     if status != _targets.OK:
         _check_status(np.array([status]), raw[None], "target")
