@@ -40,7 +40,7 @@ def aim(o0, o1, o2, a0, a1, a2, src, dst, lo, hi):
     """
     o0, o1, o2, a0, a1, a2 = float(o0), float(o1), float(o2), float(a0), float(a1), float(a2)
     m00 = m01 = m02 = m10 = m11 = m12 = m20 = m21 = m22 = 0.0
-    size = 0.0
+    pp = dd = 0.0
     for k in range(lo, hi):  # float(): see algebra.fk
         p0, p1, p2 = float(src[k, 0]) - o0, float(src[k, 1]) - o1, float(src[k, 2]) - o2
         d0, d1, d2 = float(dst[k, 0]) - o0, float(dst[k, 1]) - o1, float(dst[k, 2]) - o2
@@ -53,13 +53,14 @@ def aim(o0, o1, o2, a0, a1, a2, src, dst, lo, hi):
         m20 += p2 * d0
         m21 += p2 * d1
         m22 += p2 * d2
-        size += math.sqrt((p0 * p0 + p1 * p1 + p2 * p2) * (d0 * d0 + d1 * d1 + d2 * d2))
+        pp += p0 * p0 + p1 * p1 + p2 * p2
+        dd += d0 * d0 + d1 * d1 + d2 * d2
     ma0 = m00 * a0 + m01 * a1 + m02 * a2
     ma1 = m10 * a0 + m11 * a1 + m12 * a2
     ma2 = m20 * a0 + m21 * a1 + m22 * a2
     c = m00 + m11 + m22 - (a0 * ma0 + a1 * ma1 + a2 * ma2)  # |.| cos(angle)
     s = a0 * (m12 - m21) + a1 * (m20 - m02) + a2 * (m01 - m10)  # |.| sin(angle)
-    return half_angle(c, s, size)
+    return half_angle(c, s, math.sqrt(pp * dd))
 
 
 @kernel
