@@ -319,6 +319,8 @@ class Lesson:
         self.origin_label = "the initial pose"
         self.follow_q: np.ndarray | None = None
         self.dragging = False
+        self.releasing = False  # let go; the release's lesson solve not yet taken
+        self._grab_seq = 0
         self._grab_target = np.eye(4)
         self._pending_step: int | None = None
         self.teaching = False
@@ -434,6 +436,7 @@ class Lesson:
         self.origin_label = "its pose when the drag began"
         self.follow_q = self.arm_q.copy()
         self._grab_target = self.target.copy()
+        self._grab_seq = self._seq
 
     def gesture_update(self, pose: np.ndarray) -> Job:
         """The gizmo moved to ``pose (4, 4)``: the arm follows (warm-started, untraced). An
@@ -461,7 +464,9 @@ class Lesson:
             (self.origin_q, self.origin_label), self.arm_q = self._origin_before, self._arm_before
             self.follow_q = None
             return None
-        return self._lesson_job()
+        job = self._lesson_job()
+        self.releasing = was_dragging
+        return job
 
     # ----------------------------------------------------------------------- settings
 
@@ -565,6 +570,7 @@ class Lesson:
     def _lesson_job(self) -> Job:
         self._seq += 1
         self._lesson_seq = self._seq
+        self.releasing = False
         return Job(
             "lesson", self._seq, self.target.copy(), self.start_q(), self.settings,
             time.perf_counter(),
@@ -580,14 +586,20 @@ class Lesson:
         if any(s.result.q.shape != (self.chain.dof,) for s in solved.values()):
             return False
         if job.kind == "follow":
-            if job.seq < self._lesson_seq or not self.dragging:
-                return False  # released meanwhile: the lesson solve decides
+            # A move of the drag on, or of the drag just let go of while its lesson waits
+            # (the arm shows it until the lesson comes); not one a newer lesson superseded.
+            if not (
+                (self.dragging and job.seq > self._lesson_seq)
+                or (self.releasing and self._grab_seq < job.seq < self._lesson_seq)
+            ):
+                return False
             first = next(iter(solved.values()))
             self.follow_q = first.result.q.copy()
             self.arm_q = self.follow_q.copy()
             return True
         if job.seq != self._lesson_seq:
             return False
+        self.releasing = False
         self.solved = solved
         label = self.start_label()
         self.views = {
@@ -669,13 +681,20 @@ class Lesson:
             )
             q = {m: self.teach_q for m in methods}
             return Display(True, q, {}, {}, 0, 0, text, {}, False, None)
-        if self.dragging or not self.views:
-            text = (
-                "**Dragging:** the arm follows the target (each move is solved from the last "
-                "one). Let go to see the solver's convergence from the pose the drag began at."
-                if self.dragging
-                else "Solving..."
-            )
+        if self.dragging or self.releasing or not self.views:
+            if self.dragging:
+                text = (
+                    "**Dragging:** the arm follows the target (each move is solved from the "
+                    "last one). Let go to see the solver's convergence from the pose the drag "
+                    "began at."
+                )
+            elif self.releasing:
+                text = (
+                    "**Let go:** the arm shows the drag's last move; the solve from the pose "
+                    "the drag began at is on its way."
+                )
+            else:
+                text = "Solving..."
             q = {m: self.arm_q for m in methods}
             return Display(True, q, {}, {}, 0, 0, text, {}, False, None)
         rows = self.rows()

@@ -48,6 +48,8 @@ import viser
 import websockets
 import zstandard
 
+from dqfabrik import dq
+
 __all__ = ["main", "run_class", "run_flood", "run_idle", "run_uploads"]
 
 SCENARIOS = ("class", "flood", "idle", "uploads")
@@ -56,6 +58,16 @@ FULL_WORDS = "class server is full"
 """Words of the page a tab beyond ``--max-tabs`` is shown."""
 
 PROTOCOL = f"viser-v{viser.__version__}"
+
+ARM = "/robot/visual/"
+"""The scene path of a tab's arm (its frames, as :class:`viser.extras.ViserUrdf` names them)."""
+
+TIP_TOL = 0.002
+"""How near (m) the drawn tip must come to a move's target for the move to count as shown (a
+solve reaches it within the lesson's 1 mm tolerance)."""
+
+_TRANSFORMS = {"SetOrientationMessage": 0, "SetPositionMessage": 1}
+_FIELDS = {"SetOrientationMessage": "wxyz", "SetPositionMessage": "position"}
 """The websocket subprotocol viser's page asks for."""
 
 UPDATE_PERIOD = 0.03
@@ -90,6 +102,9 @@ class FakeTab:
         self.owner = ""
         self.start = np.zeros(3)
         self.redraws: list[float] = []  # when a joint transform reached this tab
+        self.tips: list[tuple[float, np.ndarray]] = []  # (when, the drawn arm's tip in world)
+        self._nodes: dict[str, list] = {}  # the arm's frames: name -> [wxyz, position]
+        self._tip_path: list[str] = []  # the frames from the root to the arm's last one
         self.steps: list[float] = []  # when a step text reached this tab
         self.upload_button = ""  # the lesson upload button's uuid, once the panel has it
         self.full = False  # turned away: the server's "class server is full" page
@@ -108,6 +123,7 @@ class FakeTab:
         try:
             async for frame in self.ws:
                 now = time.perf_counter()
+                moved = False
                 for m in _decode(frame):
                     kind = m.get("type")
                     if kind == "TransformControlsMessage" and m.get("name") == "/target":
@@ -117,8 +133,14 @@ class FakeTab:
                         self.start = np.asarray(m["position"], dtype=float)
                         if not found.done():
                             found.set_result(True)
-                    elif kind == "SetOrientationMessage" and "/robot" in m.get("name", ""):
-                        self.redraws.append(now)
+                    elif kind == "FrameMessage" and m.get("name", "").startswith(ARM):
+                        self._node(m["name"])
+                    if kind in _TRANSFORMS and m.get("name", "").startswith(ARM):
+                        node = self._node(m["name"])
+                        node[_TRANSFORMS[kind]] = np.asarray(m[_FIELDS[kind]], dtype=float)
+                        moved = True
+                        if kind == "SetOrientationMessage":
+                            self.redraws.append(now)
                     elif kind == "GuiUpdateMessage" and "dqf-step" in str(m.get("updates", "")):
                         self.steps.append(now)
                     elif kind == "GuiUploadButtonMessage":
@@ -127,13 +149,46 @@ class FakeTab:
                         self.full = True
                         if not found.done():
                             found.set_result(True)
+                if moved and self._tip_path:
+                    self.tips.append((now, self.tip()))
                 if self.owner and not found.done() and self.redraws:
                     found.set_result(True)
         except websockets.ConnectionClosed:
             pass
 
+    def _node(self, name: str) -> list:
+        node = self._nodes.get(name)
+        if node is None:
+            node = self._nodes[name] = [np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3)]
+            if name.count("/") > len(self._tip_path):  # the deepest frame: the arm's tip
+                parts = name.split("/")
+                self._tip_path = ["/".join(parts[: k + 1]) for k in range(1, len(parts))]
+        return node
+
+    def tip(self) -> np.ndarray:
+        """The drawn arm's last frame's origin (m, world): the frames' latest transforms
+        composed from the root, as the page composes them."""
+        rot, pos = np.eye(3), np.zeros(3)
+        for name in self._tip_path:
+            node = self._nodes.get(name)
+            if node is None:
+                continue
+            pos = pos + rot @ node[1]
+            rot = rot @ dq.quat_to_matrix(node[0] / np.linalg.norm(node[0]))
+        return pos
+
+    def reached(self, target: np.ndarray, t: float) -> float:
+        """When, after ``t``, the drawn tip first came within :data:`TIP_TOL` of ``target``
+        (NaN if it has not)."""
+        for when, tip in self.tips:
+            if when > t and np.linalg.norm(tip - target) <= TIP_TOL:
+                return when
+        return float("nan")
+
     async def drag(self, moves: int, distance: float = 0.12) -> tuple[float, float]:
-        """A drag of ``moves`` updates; returns (last move shown, release drawn) in seconds."""
+        """A drag of ``moves`` updates; returns (last move shown, release drawn) in seconds:
+        from the last update to the drawn arm's tip on that update's position, and from the
+        drag end to the lesson's step text."""
         send, name, owner = self.ws.send, "/target", self.owner
         await send(_encode({"type": "TransformControlsDragStartMessage", "name": name,
                             "owner": owner}))  # fmt: skip
@@ -149,9 +204,8 @@ class FakeTab:
         end = time.perf_counter()
         await send(_encode({"type": "TransformControlsDragEndMessage", "name": name,
                             "owner": owner}))  # fmt: skip
-        shown = await self._first_after(self.redraws, last, 60.0)
         drawn = await self._first_after(self.steps, end, 60.0)
-        return shown - last, drawn - end
+        return self.reached(p, last) - last, drawn - end
 
     async def _first_after(self, times: list[float], t: float, timeout: float) -> float:
         deadline = time.perf_counter() + timeout
@@ -249,15 +303,22 @@ def _stats(values: list[float]) -> str:
 
 async def _class(
     url: str, tabs: int, moves: int, server: ServerProcess | None
-) -> tuple[list, list, float]:
+) -> tuple[list, list, float, float, float]:
     clients = [FakeTab(url, PROTOCOL) for _ in range(tabs)]
     await asyncio.gather(*(c.open() for c in clients))
-    await asyncio.sleep(2.0)  # every tab's first lesson drawn
+    # Every tab's first lesson drawn before the drags: a tab is ready to drag once its arm is
+    # drawn, but the server may still be building the others' lessons.
+    if server is not None:
+        await _settled(server)
+    else:
+        await asyncio.sleep(2.0)
     cpu = server.cpu_seconds() if server else math.nan
+    mine, wall = time.process_time(), time.perf_counter()
     results = await asyncio.gather(*(c.drag(moves) for c in clients))
     cpu = server.cpu_seconds() - cpu if server else math.nan
+    mine, wall = time.process_time() - mine, time.perf_counter() - wall
     await asyncio.gather(*(c.close() for c in clients))
-    return [r[0] for r in results], [r[1] for r in results], cpu
+    return [r[0] for r in results], [r[1] for r in results], cpu, mine, wall
 
 
 def run_class(
@@ -269,7 +330,9 @@ def run_class(
     started here."""
     server = None if url else ServerProcess(robot, max_tabs=tabs + 5, budget=budget)
     try:
-        shown, drawn, cpu = asyncio.run(_class(url or server.url, tabs, moves, server))
+        shown, drawn, cpu, tabs_cpu, wall = asyncio.run(
+            _class(url or server.url, tabs, moves, server)
+        )
     finally:
         if server is not None:
             server.stop()
@@ -279,6 +342,8 @@ def run_class(
         "last_move_shown_s": shown,
         "release_drawn_s": drawn,
         "server_cpu_s": cpu,
+        "tabs_cpu_s": tabs_cpu,
+        "wall_s": wall,
     }
 
 
@@ -475,6 +540,8 @@ def main(argv: list[str] | None = None) -> None:
             moves = r["tabs"] * (r["moves"] + 1)
             print(f"  server CPU over the drags: {r['server_cpu_s']:.1f} s, "
                   f"{1e3 * r['server_cpu_s'] / moves:.1f} ms per update sent")  # fmt: skip
+        print(f"  the tabs' own CPU (this process): {r['tabs_cpu_s']:.1f} s "
+              f"in the drags' {r['wall_s']:.1f} s")  # fmt: skip
     if args.scenario in ("flood", "all"):
         r = run_flood(args.robot, moves=args.moves, budget=not args.no_budget)
         print(f"flood: one client sends about 1,000 updates a second, one tab drags, {args.robot}")

@@ -747,8 +747,10 @@ class Session:
     def _submit(self, job: Job) -> None:
         if self._closed:
             return
-        if job.kind == "lesson":
-            self.worker.discard("follow")  # superseded
+        if job.kind == "lesson" and not (self.lesson is not None and self.lesson.releasing):
+            # Superseded; but a release's last move still runs (a short job, before the
+            # lesson's turn): the arm reaches the released target without waiting for it.
+            self.worker.discard("follow")
         self.worker.submit(job.kind, job)
 
     def _run(self, job: Job) -> None:
@@ -1198,8 +1200,8 @@ def _worker(session: Session, threaded: bool, turns: Turns | None) -> LatestWork
         {
             "robot": session._load,
             "gesture": session._on_gestures,
+            "follow": session._run,  # a release's last move is drawn before its lesson
             "lesson": session._run,
-            "follow": session._run,
             "circle": session._circle_step,
             "open": session._open,
         },
@@ -1207,6 +1209,7 @@ def _worker(session: Session, threaded: bool, turns: Turns | None) -> LatestWork
         threaded=threaded,
         turns=turns,
         in_turn=("lesson", "follow", "circle"),
+        urgent=("follow",),
     )
 
 

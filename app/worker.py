@@ -24,6 +24,10 @@ __all__ = ["LatestWorker", "Turns"]
 log = logging.getLogger(__name__)
 
 
+URGENT_RUN = 4
+"""Short jobs that may go before a waiting long one, in a row (:class:`Turns`)."""
+
+
 class Turns:
     """Tabs served in turn: at most ``slots`` jobs at once across the workers that share this,
     the others waiting first come, first served.
@@ -34,39 +38,57 @@ class Turns:
     sockets, and each worker drew moves that were already stale. A waiting worker sleeps on
     an event of its own (it holds neither the lock nor the interpreter), and a finished job
     hands its slot to the longest waiting one, so no tab waits behind another's backlog.
+
+    Short jobs (``urgent``: a drag's move, a few milliseconds) go before long ones (a lesson's
+    traced solve and drawing, tens): when thirty tabs let go at once, each tab's arm reaches
+    its released target in a round of short jobs instead of after every other tab's lesson.
+    A long job waits behind at most :data:`URGENT_RUN` short ones in a row, so lessons are
+    drawn while tabs keep dragging.
     """
 
     def __init__(self, slots: int = 1) -> None:
         self._lock = threading.Lock()
         self._free = slots
         self._waiting: deque[threading.Event] = deque()
+        self._urgent: deque[threading.Event] = deque()
+        self._passed = 0  # short jobs served in a row while a long one waited
 
     @contextlib.contextmanager
-    def turn(self) -> Iterator[None]:
-        """Wait for a slot (first come, first served), hold it for the ``with`` block."""
+    def turn(self, urgent: bool = False) -> Iterator[None]:
+        """Wait for a slot (first come, first served; ``urgent`` ones first), hold it for the
+        ``with`` block."""
         with self._lock:
             ready = None
-            if self._free > 0 and not self._waiting:
+            if self._free > 0 and not self._waiting and not self._urgent:
                 self._free -= 1
             else:
                 ready = threading.Event()
-                self._waiting.append(ready)
+                (self._urgent if urgent else self._waiting).append(ready)
         if ready is not None:
             ready.wait()
         try:
             yield
         finally:
             with self._lock:
-                if self._waiting:
-                    self._waiting.popleft().set()  # the slot passes on, never freed between
+                nxt = self._next()
+                if nxt is not None:
+                    nxt.set()  # the slot passes on, never freed between
                 else:
                     self._free += 1
+
+    def _next(self) -> threading.Event | None:
+        """The waiter the slot passes to (caller holds the lock)."""
+        if self._urgent and (not self._waiting or self._passed < URGENT_RUN):
+            self._passed = self._passed + 1 if self._waiting else 0
+            return self._urgent.popleft()
+        self._passed = 0
+        return self._waiting.popleft() if self._waiting else None
 
     @property
     def waiting(self) -> int:
         """Workers waiting for a slot."""
         with self._lock:
-            return len(self._waiting)
+            return len(self._waiting) + len(self._urgent)
 
 
 class LatestWorker:
@@ -77,9 +99,10 @@ class LatestWorker:
     never blocks, and a job never runs twice in parallel: the newest target wins.
 
     ``threaded=True`` (the app): one daemon thread runs the jobs as they come; with ``turns``,
-    the jobs of the kinds in ``in_turn`` each take a turn first (:class:`Turns`).
-    ``threaded=False`` (tests): no thread; submitted jobs wait (each replacing the pending job
-    of its kind, as with the thread) until :meth:`run_pending` runs them in the caller's thread.
+    the jobs of the kinds in ``in_turn`` each take a turn first (:class:`Turns`), those in
+    ``urgent`` (short jobs) an urgent one. ``threaded=False`` (tests): no thread; submitted
+    jobs wait (each replacing the pending job of its kind, as with the thread) until
+    :meth:`run_pending` runs them in the caller's thread.
     """
 
     def __init__(
@@ -90,10 +113,12 @@ class LatestWorker:
         threaded: bool = True,
         turns: Turns | None = None,
         in_turn: Collection[str] = (),
+        urgent: Collection[str] = (),
     ) -> None:
         self._handlers = dict(handlers)
         self._turns = turns
         self._in_turn = frozenset(in_turn)
+        self._urgent = frozenset(urgent)
         self._pending: dict[str, Any] = {}
         self._cond = threading.Condition()
         self._running = False
@@ -220,7 +245,7 @@ class LatestWorker:
                 continue
             # A job that takes turns is taken once the turn has come, so it is the newest of
             # its kind then (moves that came while the tab waited replaced it).
-            with self._turns.turn():
+            with self._turns.turn(urgent=kind in self._urgent):
                 with self._cond:
                     job = self._take(self._in_turn)
                 if job is not None:

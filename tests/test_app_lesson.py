@@ -84,8 +84,16 @@ def test_release_shows_a_real_convergence_from_the_grab_pose(puma):
     assert release.kind == "lesson"
     np.testing.assert_allclose(release.q0, grabbed)
     solved = run_job(puma, release)
-    assert not lesson.accept(late, run_job(puma, late))  # a late follow answer is dropped
+    # The drag's last move, solved after the release (the server was busy): the arm shows it
+    # until the lesson comes, and the page says so.
+    late_solved = run_job(puma, late)
+    assert lesson.releasing and lesson.accept(late, late_solved)
+    d = lesson.display()
+    assert d.following and d.text.startswith("**Let go:**")
+    np.testing.assert_allclose(d.q["fabrik"], late_solved["fabrik"].result.q)
     assert lesson.accept(release, solved)
+    assert not lesson.releasing
+    assert not lesson.accept(late, late_solved)  # once the lesson is in, a late move is dropped
     d = lesson.display()
     assert not d.following and d.step == d.last_step
     view = d.views["fabrik"]
@@ -97,6 +105,25 @@ def test_release_shows_a_real_convergence_from_the_grab_pose(puma):
     if res.converged:
         tip = ReferenceFK(puma, dqfabrik.robots.path("puma560")).tip(res.q)
         assert np.linalg.norm(tip[:3, 3] - far[:3, 3]) <= lesson.settings.tol + 1e-9
+
+
+def test_a_follow_from_before_the_drag_or_after_a_new_lesson_is_dropped(puma):
+    """After a release only that drag's moves may show until its lesson comes: not a move of
+    an earlier drag, and none once another lesson (a setting changed) superseded the release."""
+    lesson = _ready(puma)
+    far = lesson.presets["far"]
+    lesson.gesture_start()
+    old = lesson.gesture_update(far)
+    lesson.gesture_end(far)  # the first drag, its lesson not run
+    lesson.gesture_start()
+    moves = [lesson.gesture_update(p) for p in _path(far, lesson.presets["near"], 2)]
+    lesson.gesture_end()
+    assert not lesson.accept(old, run_job(puma, old))  # the earlier drag's
+    assert lesson.accept(moves[-1], run_job(puma, moves[-1]))  # this drag's last
+    change = lesson.change("tol_mm", 2.0)
+    assert change.accepted and change.job is not None and not lesson.releasing
+    assert not lesson.accept(moves[-1], run_job(puma, moves[-1]))
+    assert not lesson.display().text.startswith("**Let go:**")
 
 
 def test_second_drag_starts_where_the_first_ended(puma):

@@ -92,7 +92,8 @@ def test_burst_of_drags_newest_wins(app):
     """Moves that come faster than the worker never queue: the event loop only notes them, and
     after a burst of 30 moves the drag's start and the newest move wait (the older 29 folded
     away). Once they ran, one follow solve was drawn, for the newest move. Moves still waiting
-    at the release give way to the lesson's solve of the released pose."""
+    at the release are drawn first (the arm reaches the released pose at once), then the
+    lesson's solve of the released pose."""
     server, s = app
     _settle(s)
     w = s.worker
@@ -119,8 +120,9 @@ def test_burst_of_drags_newest_wins(app):
     assert [e[0] for e in s._gestures] == ["update", "end"]
     n = len(s.published)
     s.drain()
-    (pub,) = s.published[n:]  # the follow solve of the last move gave way to the lesson's
-    assert pub.kind == "lesson"
+    last, pub = s.published[n:]  # the last move's follow solve, then the lesson's
+    assert last.kind == "follow" and pub.kind == "lesson"
+    np.testing.assert_allclose(last.target[:3, 3], back[-1], atol=1e-12)
     np.testing.assert_allclose(pub.target[:3, 3], back[-1], atol=1e-12)
     np.testing.assert_allclose(s.lesson.target[:3, 3], back[-1], atol=1e-9)
     np.testing.assert_allclose(s.ui_target.position.value, np.round(back[-1], 4), atol=1e-4)

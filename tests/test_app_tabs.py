@@ -220,6 +220,43 @@ def test_turns_are_taken_first_come_first_served():
         pass
 
 
+def test_short_jobs_go_first_but_a_long_one_waits_behind_only_a_few():
+    """One slot held; a lesson (long) asks first, then more moves (short, urgent) than
+    URGENT_RUN: the moves go first in their order, the lesson after URGENT_RUN of them, the
+    remaining moves after it."""
+    import threading
+
+    from app.worker import URGENT_RUN, Turns
+
+    turns, order = Turns(1), []
+    hold = threading.Event()
+
+    def job(name: str, urgent: bool, wait: threading.Event | None = None) -> None:
+        with turns.turn(urgent=urgent):
+            order.append(name)
+            if wait is not None:
+                wait.wait(60)
+
+    first = threading.Thread(target=job, args=("held", False, hold))
+    first.start()
+    while not order:
+        threading.Event().wait(0.001)
+    names = ["lesson"] + [f"move{i}" for i in range(URGENT_RUN + 2)]
+    threads = []
+    for name in names:
+        t = threading.Thread(target=job, args=(name, name != "lesson"))
+        t.start()
+        threads.append(t)
+        while turns.waiting < len(threads):  # it waits, in this order
+            threading.Event().wait(0.001)
+    hold.set()
+    for t in (first, *threads):
+        t.join(60)
+    moves = names[1:]
+    assert order == ["held", *moves[:URGENT_RUN], "lesson", *moves[URGENT_RUN:]]
+    assert turns.waiting == 0
+
+
 def test_a_job_that_waits_for_its_turn_runs_the_newest_move():
     """A tab's worker waits for its turn before it takes a job: the moves that came while it
     waited replace the job, and it solves the newest only (taken first, it would solve a
