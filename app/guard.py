@@ -264,11 +264,14 @@ class Inbox:
     """A connection's incoming messages through its :class:`MessageBudget` (see the module):
     :meth:`recv` returns the next message to hand to viser, or raises :class:`Flooding`."""
 
-    def __init__(self, recv, budget: MessageBudget, sleep=asyncio.sleep) -> None:
-        self._recv, self.budget, self._sleep = recv, budget, sleep
+    def __init__(
+        self, recv, budget: MessageBudget, sleep=asyncio.sleep, queued=lambda: 0
+    ) -> None:
+        self._recv, self.budget, self._sleep, self._queued = recv, budget, sleep, queued
         self._held: dict[bytes, bytes] = {}  # the newest held-back update of each kind
         self._next: object = None  # a message read while updates were held back
         self.held = 0  # updates held back (each delivered later or replaced), in all
+        self.superseded = 0  # updates dropped for a newer one already read off the socket
 
     async def recv(self) -> object:
         while True:
@@ -292,7 +295,10 @@ class Inbox:
             if kind is not None:
                 self._held.pop(kind, None)  # superseded by this one
                 if self.budget.take():
-                    return raw
+                    raw = await self._newest(raw, kind)
+                    if raw is not None:
+                        return raw
+                    continue
                 self._held[kind] = raw  # the newest wins
                 self.held += 1
                 continue
@@ -306,6 +312,25 @@ class Inbox:
             return raw
 
 
+    async def _newest(self, raw: object, kind: bytes) -> object:
+        """``raw``, or a newer update of its ``kind`` that has already arrived (a server that
+        fell behind finds several of a tab's moves read off its socket at once: only the
+        newest is handed on). Each one read spends the budget; one over it is held back (then
+        ``None``); a message of another kind ends the search and is handed on next."""
+        while self._next is None and self._queued() > 0:
+            nxt = await self._recv()
+            if _coalesced_kind(nxt) != kind:
+                self._next = nxt
+                break
+            self.superseded += 1
+            if not self.budget.take():
+                self._held[kind] = nxt
+                self.held += 1
+                return None
+            raw = nxt
+        return raw
+
+
 class Flooding(Exception):
     """A connection stayed over its message budget."""
 
@@ -314,6 +339,15 @@ class Flooding(Exception):
             f"over its budget of {budget.rate:g} messages a second for "
             f"{budget.flood_seconds:g} s ({held} updates held back)"
         )
+
+
+def _queued(connection) -> int:
+    """Frames the websocket has read off the socket and not yet handed on (0 if this
+    websockets version keeps them elsewhere: then nothing is looked ahead at)."""
+    try:
+        return len(connection.recv_messages.frames)
+    except (AttributeError, TypeError):
+        return 0
 
 
 def _coalesced_kind(raw: object) -> bytes | None:
@@ -333,7 +367,11 @@ def _guard_handler(handler):
         peer = connection.remote_address[0] if connection.remote_address else "?"
         budget = _UploadBudget(_settings["max_upload"])
         real_recv, real_send = connection.recv, connection.send
-        inbox = Inbox(real_recv, MessageBudget(_settings["rate"], _settings["burst"]))
+        inbox = Inbox(
+            real_recv,
+            MessageBudget(_settings["rate"], _settings["burst"]),
+            queued=functools.partial(_queued, connection),
+        )
         renders = [0]  # render requests sent to this page and not yet answered
 
         async def send(message, *args, **kwargs):

@@ -14,6 +14,7 @@ import numpy as np
 import viser
 from viser.extras import ViserUrdf
 
+from dqfabrik import dq
 from dqfabrik.dq import rotation as dqfabrik_rotation
 from dqfabrik.dq import translation as dqfabrik_translation
 
@@ -264,12 +265,16 @@ class RobotLayer(_Layer):
                 if mesh.name.count("/") == depth:
                     mesh.visible = False
         self.q = robot.chain.default_q()
-        self.update(self.q)
+        self.urdf.update_cfg(self.robot.cfg(self.q))
+        self._poser = FramePoser.of(self.urdf)
 
     def update(self, q: np.ndarray) -> None:
         """Pose the robot at chain angles ``q (dof,)``."""
         self.q = np.array(q, dtype=float)
-        self.urdf.update_cfg(self.robot.cfg(self.q))
+        if self._poser is not None:
+            self._poser.pose(self.robot.cfg(self.q))
+        else:
+            self.urdf.update_cfg(self.robot.cfg(self.q))
 
     def show_moving(self, visible: bool) -> None:
         """Show or hide every link that moves (the base link stays): ViserUrdf nests each
@@ -278,6 +283,80 @@ class RobotLayer(_Layer):
         for frame in getattr(self.urdf, "_joint_frames", []):
             if frame.name.count("/") == depth:
                 frame.visible = bool(visible)
+
+
+class FramePoser:
+    """Poses a ``ViserUrdf``'s joint frames from its configuration vector, as its
+    ``update_cfg`` does, with the work of a move only: each moving joint's frame is its fixed
+    origin times the joint's motion, a quaternion product (revolute) or a shift along the axis
+    (prismatic), and only what changed is set. ``update_cfg`` runs yourdfpy's forward
+    kinematics of the whole tree and converts every frame's matrix back to a quaternion: on
+    ur5 it was two thirds of what a drag's move cost the server (1.9 of 2.9 ms).
+
+    Made with :meth:`of`, which gives ``None`` (keep ``update_cfg``) for what this does not
+    cover: mimic joints, other joint types, or a ``ViserUrdf`` without the frames it keeps.
+    """
+
+    def __init__(self, frames: list, kinds: list[str], index: np.ndarray, origin_wxyz: np.ndarray,
+                 origin_xyz: np.ndarray, axes: np.ndarray, scale: float) -> None:  # fmt: skip
+        self.frames, self.kinds, self.index = frames, kinds, index
+        self.origin_wxyz, self.origin_xyz, self.axes, self.scale = (
+            origin_wxyz,
+            origin_xyz,
+            axes,
+            scale,
+        )
+        # A prismatic joint's axis in its parent's frame: the origin's rotation of the axis.
+        self._slide = np.einsum("nij,nj->ni", dq.quat_to_matrix(origin_wxyz), axes)
+        self._shown: list[tuple | None] = [None] * len(frames)
+
+    @classmethod
+    def of(cls, urdf: ViserUrdf) -> FramePoser | None:
+        """The poser of ``urdf``'s frames, or ``None`` where only ``update_cfg`` will do."""
+        joints = getattr(urdf, "_joint_map_values", None)
+        frames = getattr(urdf, "_joint_frames", None)
+        model = getattr(urdf, "_urdf", None)
+        if joints is None or frames is None or model is None or len(joints) != len(frames):
+            return None
+        names = list(model.actuated_joint_names)
+        moving, kinds, index, wxyz, xyz, axes = [], [], [], [], [], []
+        for joint, frame in zip(joints, frames):
+            if joint.mimic is not None or joint.type not in ("revolute", "continuous",
+                                                             "prismatic", "fixed"):  # fmt: skip
+                return None
+            if joint.type == "fixed":
+                continue  # update_cfg posed it once, at the start
+            origin = np.eye(4) if joint.origin is None else np.asarray(joint.origin, float)
+            axis = np.asarray(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), float)
+            moving.append(frame)
+            kinds.append("prismatic" if joint.type == "prismatic" else "revolute")
+            index.append(names.index(joint.name))
+            wxyz.append(dq.quat_from_matrix(origin[:3, :3]))
+            xyz.append(origin[:3, 3])
+            axes.append(axis / np.linalg.norm(axis))
+        if not moving:
+            return None
+        scale = float(getattr(urdf, "_scale", 1.0))
+        return cls(moving, kinds, np.array(index), np.array(wxyz), np.array(xyz),
+                   np.array(axes), scale)  # fmt: skip
+
+    def pose(self, cfg: np.ndarray) -> None:
+        """Set the frames for the configuration ``cfg`` (``ViserUrdf.update_cfg``'s vector)."""
+        values = np.asarray(cfg, dtype=float)[self.index]
+        half = 0.5 * values
+        turn = np.concatenate([np.cos(half)[:, None], np.sin(half)[:, None] * self.axes], axis=1)
+        wxyz = dq.qmul(self.origin_wxyz, turn)
+        shift = self.origin_xyz + self._slide * values[:, None]
+        for k, frame in enumerate(self.frames):
+            if self.kinds[k] == "revolute":
+                shown = tuple(wxyz[k].tolist())
+                if shown != self._shown[k]:
+                    frame.wxyz = shown
+            else:
+                shown = tuple((shift[k] * self.scale).tolist())
+                if shown != self._shown[k]:
+                    frame.position = shown
+            self._shown[k] = shown
 
 
 def _hide_or_set(handle: viser.SceneNodeHandle, n: int, **arrays: np.ndarray) -> None:

@@ -71,6 +71,30 @@ def test_a_page_s_own_rate_passes_untouched():
     assert _drain(inbox) == sent and inbox.held == 0
 
 
+def test_moves_already_read_off_the_socket_give_way_to_the_newest():
+    """A server that fell behind finds several of a tab's moves read at once (here: the feed
+    says how many wait): only the newest of a run is handed on, a message of another kind
+    (the release) is not passed over, and nothing waits when nothing is queued."""
+    clock = Clock()
+    sent = [_update(i) for i in range(5)] + [b"TransformControlsDragEndMessage"]
+    sent += [_update(9)]
+    recv = _feed(sent, clock, 0.0)
+    waiting = {0: 5, 1: 4, 2: 3, 3: 2, 4: 1}  # after the n-th read, how many more wait
+    reads = [0]
+
+    async def counted():
+        raw = await recv()
+        reads[0] += 1
+        return raw
+
+    def queued() -> int:
+        return waiting.get(reads[0] - 1, 0)
+
+    inbox = guard.Inbox(counted, guard.MessageBudget(clock=clock), _sleeper(clock), queued)
+    assert _drain(inbox) == [_update(4), b"TransformControlsDragEndMessage", _update(9)]
+    assert inbox.superseded == 4 and inbox.held == 0
+
+
 def test_a_flood_of_updates_is_coalesced_to_the_newest_before_the_release():
     """5,000 updates at once (no time passes) and a drag end: the burst goes through, the rest
     collapse into the newest, which is delivered before the drag end."""
