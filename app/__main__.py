@@ -155,6 +155,8 @@ class Refusals:
 
 def main(argv: list[str] | None = None) -> None:
     """Parse the command line and serve until interrupted; bad arguments exit with code 2."""
+    if argv is None:  # the command line's own run: with the C allocator (app.memory)
+        memory.use_c_allocator()
     parser = options.parser(__doc__.split("\n")[0])
     args = options.parse(argv, __doc__.split("\n")[0])  # host, port, package folders
     try:

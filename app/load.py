@@ -527,7 +527,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--max-tabs", type=int, default=40, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
-    if args.serve:  # the server's side (started by ServerProcess)
+    if args.serve:  # the server's side (started by ServerProcess), as ``python -m app`` runs
+        from .memory import use_c_allocator
+
+        use_c_allocator()
         _serve_until_stdin_closes(args.robot, args.max_tabs, budget=not args.no_budget)
         return
     if args.scenario in ("class", "all"):

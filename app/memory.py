@@ -13,7 +13,16 @@ after). Two measures:
 * :class:`GiveBack`: a moment after the last tab of a burst closed, one cycle collection and
   ``malloc_trim(0)`` (free pages of every arena back to the system).
 
-Both are glibc calls (Linux); elsewhere they do nothing.
+Both are glibc calls (Linux); elsewhere they do nothing. They return what the C allocator
+holds, but Python's own allocator (pymalloc) keeps small objects in 1 MiB arenas of its own and
+frees an arena only when every object in it has gone: a few objects that outlive a tab (a cache
+entry, a thread's parser) keep its arenas. 40 tabs opened and closed left 42 more arenas, with
+0.2 MB of objects in them. So a third:
+
+* :func:`use_c_allocator`: the server re-runs itself once with ``PYTHONMALLOC=malloc`` (the C
+  allocator for every object), whose free pages :func:`trim` can return one by one. Measured
+  with ``python -m app.load --scenario uploads``: 249 MiB before 100 tabs, 280 after (Python's
+  allocator: 245, 353); the class of 30 moves as fast.
 """
 
 from __future__ import annotations
@@ -21,9 +30,11 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import gc
+import os
+import sys
 import threading
 
-__all__ = ["GiveBack", "limit_arenas", "trim"]
+__all__ = ["GiveBack", "limit_arenas", "trim", "use_c_allocator"]
 
 M_ARENA_MAX = -8  # mallopt's parameter number, from glibc's malloc.h
 ARENAS = 2
@@ -82,3 +93,19 @@ class GiveBack:
         trim()
         self.runs += 1
         self.ran.set()
+
+
+def use_c_allocator() -> None:
+    """Re-run this program (the same interpreter and command line) with ``PYTHONMALLOC=malloc``,
+    unless ``PYTHONMALLOC`` is set already (the user's choice, or this is the re-run) or glibc
+    is not there to trim (then it would gain nothing). Call it first thing: the process is
+    replaced, nothing after the call runs in it."""
+    if _LIBC is None or os.environ.get("PYTHONMALLOC") or not sys.executable:
+        return
+    argv = getattr(sys, "orig_argv", None)
+    if not argv:
+        return
+    os.environ["PYTHONMALLOC"] = "malloc"
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os.execv(sys.executable, [sys.executable, *argv[1:]])

@@ -5,7 +5,9 @@ back to the system. Driven deterministically: sessions without threads, fake cli
 from __future__ import annotations
 
 import os
+import subprocess
 import sys
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -158,6 +160,49 @@ def test_trim_gives_freed_heap_pages_back():
     assert memory.trim()
     assert _rss_mib() - start < 0.5 * grown
     assert len(small) == 800
+
+
+_SMALL_OBJECTS = """
+import gc, os, sys
+from pathlib import Path
+from app import memory
+memory.use_c_allocator()
+def rss():
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+memory.trim()
+start = rss()
+objs = [(i, str(i)) for i in range(1_000_000)]  # small objects, as a tab's session is
+kept = objs[::5000]  # a few outlive it, spread over the heap
+grown = rss() - start
+del objs
+memory.trim()
+print(os.environ.get("PYTHONMALLOC"), round(grown), round(rss() - start), len(kept))
+"""
+
+
+def test_the_server_reruns_itself_with_the_c_allocator_whose_pages_trim_returns():
+    """``use_c_allocator`` re-runs the program with ``PYTHONMALLOC=malloc`` (once: the re-run
+    sees it set), and then a million small objects freed, with a few kept among them, give
+    their pages back at the trim. A ``PYTHONMALLOC`` the user set is kept."""
+    if memory._LIBC is None:
+        pytest.skip("no glibc")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONMALLOC"}
+    root = Path(__file__).resolve().parent.parent
+    out = subprocess.run(
+        [sys.executable, "-c", _SMALL_OBJECTS], env=env, cwd=root, capture_output=True,
+        text=True, timeout=300, check=True,
+    ).stdout.split()  # fmt: skip
+    allocator, grown, left, kept = out[0], float(out[1]), float(out[2]), int(out[3])
+    assert allocator == "malloc" and kept == 200
+    assert grown > 50 and left < 0.5 * grown
+    env["PYTHONMALLOC"] = "pymalloc"
+    out = subprocess.run(
+        [sys.executable, "-c", _SMALL_OBJECTS], env=env, cwd=root, capture_output=True,
+        text=True, timeout=300, check=True,
+    ).stdout.split()  # fmt: skip
+    assert out[0] == "pymalloc"
 
 
 def test_give_back_trims_once_for_a_burst_of_requests():
