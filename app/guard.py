@@ -264,9 +264,7 @@ class Inbox:
     """A connection's incoming messages through its :class:`MessageBudget` (see the module):
     :meth:`recv` returns the next message to hand to viser, or raises :class:`Flooding`."""
 
-    def __init__(
-        self, recv, budget: MessageBudget, sleep=asyncio.sleep, queued=lambda: 0
-    ) -> None:
+    def __init__(self, recv, budget: MessageBudget, sleep=asyncio.sleep, queued=lambda: 0) -> None:
         self._recv, self.budget, self._sleep, self._queued = recv, budget, sleep, queued
         self._held: dict[bytes, bytes] = {}  # the newest held-back update of each kind
         self._next: object = None  # a message read while updates were held back
@@ -310,7 +308,6 @@ class Inbox:
             while not self.budget.take():  # another kind of message: read more slowly
                 await self._sleep(max(self.budget.delay(), 1e-3 / self.budget.rate))
             return raw
-
 
     async def _newest(self, raw: object, kind: bytes) -> object:
         """``raw``, or a newer update of its ``kind`` that has already arrived (a server that

@@ -609,12 +609,18 @@ class Lesson:
             )
             for m, s in solved.items()
         }  # fmt: skip
-        self.arm_q = solved[job.settings.methods()[0]].result.q.copy()
+        answer = solved[job.settings.methods()[0]].result.q.copy()
+        if self.dragging:
+            # A new drag began before this lesson came: the arm goes on following the hand;
+            # a grab let go without a move comes back to this answer.
+            self._arm_before = answer
+        else:
+            self.arm_q = answer
+            self.follow_q = None
         s = job.settings
         self.closed = (
             closed_solutions(self.chain, job.target, s.orientation, s.limits) if s.closed else None
         )
-        self.follow_q = None
         self.step = self.last_step()
         if self._pending_step is not None:
             self.set_step(self._pending_step)

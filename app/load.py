@@ -10,11 +10,13 @@ server must not be charged for (on one core the two would share the interpreter)
 CPU time and memory are read from ``/proc`` (Linux). Scenarios (one or several with
 ``--scenario``):
 
-* ``class``: ``--tabs`` tabs drag at once. Per tab: *last move shown*, from its last update
-  to the first redraw of its arm after it (a joint transform sent to that tab), and *release
-  drawn*, from its drag end to the lesson's step text sent to it.
+* ``class``: ``--tabs`` tabs drag at once, once the server has drawn every tab's first lesson.
+  Per tab: *last move shown*, from its last update until the arm drawn in that tab (its joint
+  frames as sent, composed as the page composes them) has its tip within 2 mm of that
+  update's position, and *release drawn*, from its drag end to the lesson's step text sent
+  to it.
 * ``flood``: one client sends gizmo updates without pause while one tab drags; that tab's
-  *move shown* (from each update to the next redraw of its arm) and whether the flooder was
+  *move shown* (from each update until its drawn tip is there) and whether the flooder was
   closed.
 * ``idle``: 500 idle tabs held (each reported its camera, then only reads), then a new tab: how
   long until it is ready or turned away; the server's memory before, held and after.
@@ -66,6 +68,9 @@ TIP_TOL = 0.002
 """How near (m) the drawn tip must come to a move's target for the move to count as shown (a
 solve reaches it within the lesson's 1 mm tolerance)."""
 
+_NOT_A_LESSON = ("Dragging:", "Let go:")
+"""Words of the step texts a drag shows before its lesson is drawn."""
+
 _TRANSFORMS = {"SetOrientationMessage": 0, "SetPositionMessage": 1}
 _FIELDS = {"SetOrientationMessage": "wxyz", "SetPositionMessage": "position"}
 """The websocket subprotocol viser's page asks for."""
@@ -101,11 +106,12 @@ class FakeTab:
         self.ws = None
         self.owner = ""
         self.start = np.zeros(3)
+        self.wxyz = [1.0, 0.0, 0.0, 0.0]  # the gizmo's orientation: a drag keeps it, as a hand does
         self.redraws: list[float] = []  # when a joint transform reached this tab
         self.tips: list[tuple[float, np.ndarray]] = []  # (when, the drawn arm's tip in world)
         self._nodes: dict[str, list] = {}  # the arm's frames: name -> [wxyz, position]
         self._tip_path: list[str] = []  # the frames from the root to the arm's last one
-        self.steps: list[float] = []  # when a step text reached this tab
+        self.steps: list[float] = []  # when a lesson's step text reached this tab
         self.upload_button = ""  # the lesson upload button's uuid, once the panel has it
         self.full = False  # turned away: the server's "class server is full" page
         self._reader: asyncio.Task | None = None
@@ -128,7 +134,11 @@ class FakeTab:
                     kind = m.get("type")
                     if kind == "TransformControlsMessage" and m.get("name") == "/target":
                         self.owner = m.get("owner", "")
-                        self.start = np.array(m.get("props", {}).get("position", (0, 0, 0)) or 0)
+                        props = m.get("props", {})
+                        self.start = np.array(props.get("position", (0, 0, 0)) or 0)
+                        self.wxyz = [float(x) for x in props.get("wxyz", self.wxyz)]
+                    elif kind == "SetOrientationMessage" and m.get("name") == "/target":
+                        self.wxyz = [float(x) for x in m["wxyz"]]
                     elif kind == "SetPositionMessage" and m.get("name") == "/target":
                         self.start = np.asarray(m["position"], dtype=float)
                         if not found.done():
@@ -142,7 +152,9 @@ class FakeTab:
                         if kind == "SetOrientationMessage":
                             self.redraws.append(now)
                     elif kind == "GuiUpdateMessage" and "dqf-step" in str(m.get("updates", "")):
-                        self.steps.append(now)
+                        text = str(m.get("updates", ""))
+                        if not any(w in text for w in _NOT_A_LESSON):  # a lesson's step text
+                            self.steps.append(now)
                     elif kind == "GuiUploadButtonMessage":
                         self.upload_button = m.get("uuid", "")
                     elif kind == "GuiMarkdownMessage" and FULL_WORDS in str(m.get("props", "")):
@@ -177,6 +189,16 @@ class FakeTab:
             rot = rot @ dq.quat_to_matrix(node[0] / np.linalg.norm(node[0]))
         return pos
 
+    async def wait_reached(self, target: np.ndarray, t: float, timeout: float) -> float:
+        """:meth:`reached`, waiting up to ``timeout`` seconds for it."""
+        deadline = time.perf_counter() + timeout
+        while time.perf_counter() < deadline:
+            when = self.reached(target, t)
+            if np.isfinite(when):
+                return when
+            await asyncio.sleep(0.005)
+        return float("nan")
+
     def reached(self, target: np.ndarray, t: float) -> float:
         """When, after ``t``, the drawn tip first came within :data:`TIP_TOL` of ``target``
         (NaN if it has not)."""
@@ -186,6 +208,9 @@ class FakeTab:
         return float("nan")
 
     async def drag(self, moves: int, distance: float = 0.12) -> tuple[float, float]:
+        # Toward -y with the gizmo's orientation kept (a hand moving the translate handle): on
+        # ur5 the lesson's method reaches every move of it from the mid preset (toward +y, the
+        # paper's method stalls 3 cm on, and no tip would ever be shown there).
         """A drag of ``moves`` updates; returns (last move shown, release drawn) in seconds:
         from the last update to the drawn arm's tip on that update's position, and from the
         drag end to the lesson's step text."""
@@ -194,10 +219,10 @@ class FakeTab:
                             "owner": owner}))  # fmt: skip
         last = 0.0
         for i in range(1, moves + 1):
-            p = self.start + np.array([0.0, distance * i / moves, 0.0])
+            p = self.start + np.array([0.0, -distance * i / moves, 0.0])
             await send(_encode({
                 "type": "TransformControlsUpdateMessage", "name": name,
-                "wxyz": [1.0, 0.0, 0.0, 0.0], "position": [float(x) for x in p], "owner": owner,
+                "wxyz": self.wxyz, "position": [float(x) for x in p], "owner": owner,
             }))  # fmt: skip
             last = time.perf_counter()
             await asyncio.sleep(UPDATE_PERIOD)
@@ -205,7 +230,8 @@ class FakeTab:
         await send(_encode({"type": "TransformControlsDragEndMessage", "name": name,
                             "owner": owner}))  # fmt: skip
         drawn = await self._first_after(self.steps, end, 60.0)
-        return self.reached(p, last) - last, drawn - end
+        shown = await self.wait_reached(p, last, 10.0)
+        return shown - last, drawn - end
 
     async def _first_after(self, times: list[float], t: float, timeout: float) -> float:
         deadline = time.perf_counter() + timeout
@@ -367,7 +393,7 @@ async def _flood(url: str, seconds: float, moves: int) -> tuple[list, str]:
                     p = flooder.start + np.array([0.0, 0.05 * np.sin(i / 50), 0.0])
                     await ws.send(_encode({
                         "type": "TransformControlsUpdateMessage", "name": "/target",
-                        "wxyz": [1.0, 0.0, 0.0, 0.0], "position": [float(x) for x in p],
+                        "wxyz": flooder.wxyz, "position": [float(x) for x in p],
                         "owner": owner,
                     }))  # fmt: skip
                 await asyncio.sleep(0.05)  # about 1,000 a second
@@ -377,22 +403,27 @@ async def _flood(url: str, seconds: float, moves: int) -> tuple[list, str]:
     async def drags() -> list[float]:
         shown = []
         await asyncio.sleep(1.0)
+        # Back and forth between the gizmo's first place and 10 cm from it (each drag begins
+        # where the last let go).
+        ends = [tab.start.copy(), tab.start + np.array([0.0, -0.1, 0.0])]
         while len(shown) < 5 * moves:
             send, name = tab.ws.send, "/target"
             await send(_encode({"type": "TransformControlsDragStartMessage", "name": name,
                                 "owner": tab.owner}))  # fmt: skip
+            a, b = ends
             for i in range(1, moves + 1):
-                p = tab.start + np.array([0.0, 0.1 * i / moves, 0.0])
+                p = a + (b - a) * i / moves
                 t = time.perf_counter()
                 await send(_encode({
                     "type": "TransformControlsUpdateMessage", "name": name,
-                    "wxyz": [1.0, 0.0, 0.0, 0.0], "position": [float(x) for x in p],
+                    "wxyz": tab.wxyz, "position": [float(x) for x in p],
                     "owner": tab.owner,
                 }))  # fmt: skip
-                shown.append((await tab._first_after(tab.redraws, t, 30.0)) - t)
+                shown.append((await tab.wait_reached(p, t, 30.0)) - t)
                 await asyncio.sleep(UPDATE_PERIOD)
             await send(_encode({"type": "TransformControlsDragEndMessage", "name": name,
                                 "owner": tab.owner}))  # fmt: skip
+            ends.reverse()
         return shown
 
     _, shown = await asyncio.gather(flood(), drags())

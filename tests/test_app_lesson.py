@@ -126,6 +126,39 @@ def test_a_follow_from_before_the_drag_or_after_a_new_lesson_is_dropped(puma):
     assert not lesson.display().text.startswith("**Let go:**")
 
 
+def test_a_lesson_that_comes_during_the_next_drag_leaves_the_arm_following(puma):
+    """Let go, then grab again before the release's lesson came (a busy server runs the new
+    drag's first move first): the lesson, when it comes, is kept for the page but the arm
+    stays where the hand's move put it; a grab then let go without a move shows the lesson."""
+    lesson = _ready(puma)
+    far, near = lesson.presets["far"], lesson.presets["near"]
+    lesson.gesture_start()
+    for pose in _path(lesson.target, far, 3):
+        assert _run(lesson, lesson.gesture_update(pose))
+    first = lesson.gesture_end(far)  # its lesson waits
+    lesson.gesture_start()
+    move = lesson.gesture_update(_path(far, near, 3)[0])
+    moved = run_job(puma, move)
+    assert lesson.accept(move, moved)
+    assert _run(lesson, first)  # the first release's lesson, late
+    d = lesson.display()
+    assert d.following
+    np.testing.assert_allclose(d.q["fabrik"], moved["fabrik"].result.q)
+    np.testing.assert_allclose(lesson.follow_q, moved["fabrik"].result.q)
+
+    lesson = _ready(puma)  # again, and this time the second grab is let go without a move
+    lesson.gesture_start()
+    for pose in _path(lesson.target, far, 3):
+        assert _run(lesson, lesson.gesture_update(pose))
+    first = lesson.gesture_end(far)
+    lesson.gesture_start()
+    assert _run(lesson, first)
+    assert lesson.gesture_end() is None  # nothing moved: the first release's lesson stays
+    d = lesson.display()
+    assert not d.following and d.step == d.last_step
+    np.testing.assert_allclose(lesson.arm_q, lesson.solved["fabrik"].result.q)
+
+
 def test_second_drag_starts_where_the_first_ended(puma):
     """The next gesture's trace starts from the first gesture's answer."""
     lesson = _ready(puma)
