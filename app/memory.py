@@ -22,7 +22,8 @@ entry, a thread's parser) keep its arenas. 40 tabs opened and closed left 42 mor
 * :func:`use_c_allocator`: the server re-runs itself once with ``PYTHONMALLOC=malloc`` (the C
   allocator for every object), whose free pages :func:`trim` can return one by one. Measured
   with ``python -m app.load --scenario uploads``: 249 MiB before 100 tabs, 280 after (Python's
-  allocator: 245, 353); the class of 30 moves as fast.
+  allocator: 245, 353); a class of 30 dragging gave p90 232-265 ms with it and 199 ms without,
+  within the spread of runs.
 """
 
 from __future__ import annotations
