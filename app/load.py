@@ -71,8 +71,8 @@ solve reaches it within the lesson's 1 mm tolerance)."""
 _NOT_A_LESSON = ("Dragging:", "Let go:")
 """Words of the step texts a drag shows before its lesson is drawn."""
 
-_TRANSFORMS = {"SetOrientationMessage": 0, "SetPositionMessage": 1}
-_FIELDS = {"SetOrientationMessage": "wxyz", "SetPositionMessage": "position"}
+_TRANSFORMS = {"SetOrientationMessage": (0, "wxyz"), "SetPositionMessage": (1, "position")}
+"""A transform message's kind: where the frame keeps it, and the message's field."""
 """The websocket subprotocol viser's page asks for."""
 
 UPDATE_PERIOD = 0.03
@@ -146,8 +146,8 @@ class FakeTab:
                     elif kind == "FrameMessage" and m.get("name", "").startswith(ARM):
                         self._node(m["name"])
                     if kind in _TRANSFORMS and m.get("name", "").startswith(ARM):
-                        node = self._node(m["name"])
-                        node[_TRANSFORMS[kind]] = np.asarray(m[_FIELDS[kind]], dtype=float)
+                        slot, field = _TRANSFORMS[kind]
+                        self._node(m["name"])[slot] = np.asarray(m[field], dtype=float)
                         moved = True
                         if kind == "SetOrientationMessage":
                             self.redraws.append(now)
@@ -191,13 +191,7 @@ class FakeTab:
 
     async def wait_reached(self, target: np.ndarray, t: float, timeout: float) -> float:
         """:meth:`reached`, waiting up to ``timeout`` seconds for it."""
-        deadline = time.perf_counter() + timeout
-        while time.perf_counter() < deadline:
-            when = self.reached(target, t)
-            if np.isfinite(when):
-                return when
-            await asyncio.sleep(0.005)
-        return float("nan")
+        return await _poll(lambda: self.reached(target, t), timeout)
 
     def reached(self, target: np.ndarray, t: float) -> float:
         """When, after ``t``, the drawn tip first came within :data:`TIP_TOL` of ``target``
@@ -234,19 +228,25 @@ class FakeTab:
         return shown - last, drawn - end
 
     async def _first_after(self, times: list[float], t: float, timeout: float) -> float:
-        deadline = time.perf_counter() + timeout
-        while time.perf_counter() < deadline:
-            later = [x for x in times if x > t]
-            if later:
-                return later[0]
-            await asyncio.sleep(0.005)
-        return float("nan")
+        return await _poll(lambda: next((x for x in times if x > t), math.nan), timeout)
 
     async def close(self) -> None:
         if self.ws is not None:
             await self.ws.close()
         if self._reader is not None:
             await asyncio.gather(self._reader, return_exceptions=True)
+
+
+async def _poll(when, timeout: float) -> float:
+    """``when()`` (a time, or NaN while it has not come), asked every 5 ms for up to
+    ``timeout`` seconds; NaN if it did not come."""
+    deadline = time.perf_counter() + timeout
+    while time.perf_counter() < deadline:
+        found = when()
+        if math.isfinite(found):
+            return found
+        await asyncio.sleep(0.005)
+    return math.nan
 
 
 def _serve(robot: str, max_tabs: int, budget: bool = True):

@@ -300,12 +300,8 @@ class FramePoser:
     def __init__(self, frames: list, kinds: list[str], index: np.ndarray, origin_wxyz: np.ndarray,
                  origin_xyz: np.ndarray, axes: np.ndarray, scale: float) -> None:  # fmt: skip
         self.frames, self.kinds, self.index = frames, kinds, index
-        self.origin_wxyz, self.origin_xyz, self.axes, self.scale = (
-            origin_wxyz,
-            origin_xyz,
-            axes,
-            scale,
-        )
+        self.origin_wxyz, self.origin_xyz, self.axes = origin_wxyz, origin_xyz, axes
+        self.scale = scale
         # A prismatic joint's axis in its parent's frame: the origin's rotation of the axis.
         self._slide = np.einsum("nij,nj->ni", dq.quat_to_matrix(origin_wxyz), axes)
         self._shown: list[tuple | None] = [None] * len(frames)
@@ -343,9 +339,7 @@ class FramePoser:
     def pose(self, cfg: np.ndarray) -> None:
         """Set the frames for the configuration ``cfg`` (``ViserUrdf.update_cfg``'s vector)."""
         values = np.asarray(cfg, dtype=float)[self.index]
-        half = 0.5 * values
-        turn = np.concatenate([np.cos(half)[:, None], np.sin(half)[:, None] * self.axes], axis=1)
-        wxyz = dq.qmul(self.origin_wxyz, turn)
+        wxyz = dq.qmul(self.origin_wxyz, dq.from_axis_angle(self.axes, values))
         shift = self.origin_xyz + self._slide * values[:, None]
         for k, frame in enumerate(self.frames):
             if self.kinds[k] == "revolute":

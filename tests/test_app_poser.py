@@ -25,6 +25,14 @@ def _frames(layer: RobotLayer) -> list[tuple[np.ndarray, np.ndarray]]:
     return [(np.array(f.wxyz), np.array(f.position)) for f in layer.urdf._joint_frames]
 
 
+def _assert_same(got, want) -> None:
+    """Every frame's orientation (up to the quaternion's sign) and position."""
+    assert len(got) == len(want)
+    for (w1, p1), (w0, p0) in zip(got, want):
+        assert min(np.abs(w0 - w1).max(), np.abs(w0 + w1).max()) < 1e-9
+        np.testing.assert_allclose(p1, p0, atol=1e-12)
+
+
 @pytest.mark.parametrize("spec", SPECS, ids=[s.label for s in SPECS])
 @pytest.mark.parametrize("color", [None, (0.2, 0.4, 0.9, 0.5)], ids=["own", "copy"])
 def test_poser_matches_update_cfg(server, spec, color):
@@ -40,10 +48,7 @@ def test_poser_matches_update_cfg(server, spec, color):
         want = _frames(layer)
         layer.update(other)  # the poser's own state elsewhere first
         layer.update(q)
-        got = _frames(layer)
-        for (w0, p0), (w1, p1) in zip(want, got):
-            assert min(np.abs(w0 - w1).max(), np.abs(w0 + w1).max()) < 1e-9
-            np.testing.assert_allclose(p1, p0, atol=1e-12)
+        _assert_same(_frames(layer), want)
     layer.remove()
 
 
@@ -64,9 +69,7 @@ def test_a_prismatic_joint_slides_along_its_axis(server, tmp_path):
         want = _frames(layer)
         poser.pose(other)
         poser.pose(cfg)
-        for (w0, p0), (w1, p1) in zip(want, _frames(layer)):
-            assert min(np.abs(w0 - w1).max(), np.abs(w0 + w1).max()) < 1e-9
-            np.testing.assert_allclose(p1, p0, atol=1e-12)
+        _assert_same(_frames(layer), want)
     layer.remove()
 
 
