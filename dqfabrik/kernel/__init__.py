@@ -32,7 +32,7 @@ import numpy as np
 
 from . import driver, point_fabrik  # noqa: F401 - every kernel module, so build() sees them
 from ._compile import plain_entries
-from .layout import Settings, Tables, trace_arrays
+from .layout import TABLE_ELEMENTS, Settings, Tables, element_views, trace_arrays
 
 __all__ = ["compile_status", "solve_many", "solve_one", "warmup"]
 
@@ -174,7 +174,7 @@ def _solve_one(fn, use, tb, st, raw, q0, seed, rows):
             status = _call(fn, args)
     else:
         with np.errstate(all="ignore"):  # uint64 hashing wraps, as it does compiled
-            status = fn(*args)
+            status = fn(element_views(tb, TABLE_ELEMENTS), *args[1:])
     return status, q, limited, stats, errs, tr, use
 
 
@@ -201,6 +201,7 @@ def _solve_many(fn, use, tb, st, raw, q0, seed):
     status = np.zeros(n_targets, dtype=np.int64)
     tr = _NO_TRACE.get(n) or _NO_TRACE.setdefault(n, trace_arrays(0, n))
     if not use:
+        tb = element_views(tb, TABLE_ELEMENTS)  # plain Python reads them faster
         args = (tb, st, raw, q0, np.uint64(seed), tr, q, limited, stats, errs, status, 1)
         with np.errstate(all="ignore"):
             fn(*args)

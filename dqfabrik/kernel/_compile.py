@@ -11,6 +11,7 @@ checks that both give the same answers.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import types
@@ -32,19 +33,30 @@ def kernel(
     parallel: bool = False,
     inline: bool = False,
     alloc: bool = False,
+    plain: Callable | None = None,
 ):
     """Mark ``func`` as part of the kernel (it stays a plain Python function).
 
     ``entry``: called from outside the kernel (:func:`build` returns it); ``parallel``: has a
     ``prange`` loop; ``inline``: compiled into each caller; ``alloc``: makes arrays (see
-    :func:`_dispatcher`).
+    :func:`_dispatcher`). ``plain``: in plain Python, applied to what ``func`` returns (the
+    same numbers in a storage plain Python reads faster, :func:`.layout.element_views`); the
+    compiled kernel calls ``func`` itself.
     """
 
     def mark(f: Callable) -> Callable:
         flags = dict(entry=entry, parallel=parallel, inline=inline, alloc=alloc or entry)
         f._kernel = flags  # type: ignore[attr-defined]
         _KERNELS.append(f)
-        return f
+        if plain is None:
+            return f
+
+        @functools.wraps(f)
+        def run_plain(*args):
+            return plain(f(*args))
+
+        f._plain = run_plain  # type: ignore[attr-defined]
+        return run_plain
 
     return mark if func is None else mark(func)
 
@@ -89,6 +101,8 @@ def build() -> dict[str, Callable]:
         compiled[id(f)] = _dispatcher(twin, **flags)
         if not stamp_ok:
             _flush(compiled[id(f)])
+        if hasattr(f, "_plain"):  # the module's name refers to the plain-Python wrapper
+            compiled[id(f._plain)] = compiled[id(f)]
     # Every name that refers to a kernel function now refers to its compiled twin.
     for g in spaces.values():
         for name, value in list(g.items()):

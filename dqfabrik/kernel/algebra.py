@@ -112,13 +112,15 @@ def fk(z, axes, offsets, frames):
     angle, ``d`` the joint's axis in its own frame; the tip is ``Q_0^{n-1} offset_n``.
     """
     # float(): plain Python computes on Python floats several times faster than on numpy's
-    # scalars; compiled, it changes nothing.
+    # scalars; compiled, it changes nothing. It is needed on what comes from a numpy array
+    # (the joint pairs, the offsets, a frame's row); the arrays read element by element are
+    # memoryviews in plain Python (:func:`.layout.element_views`), which give floats.
     n = z.shape[0]
     a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = 0.0  # Q_0^{j-1}
     for j in range(n):
         r0 = float(z[j].real)
         s = float(z[j].imag)
-        r1, r2, r3 = s * float(axes[j, 0]), s * float(axes[j, 1]), s * float(axes[j, 2])
+        r1, r2, r3 = s * axes[j, 0], s * axes[j, 1], s * axes[j, 2]
         o = offsets[j]
         o0, o1, o2, o3 = float(o[0]), float(o[1]), float(o[2]), float(o[3])
         o4, o5, o6, o7 = float(o[4]), float(o[5]), float(o[6]), float(o[7])

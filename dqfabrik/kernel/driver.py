@@ -33,7 +33,7 @@ from .algebra import fk, pose_errors, translation
 from .ccd import ccd_sweep
 from .fabrik import fabrik_iteration
 from .joints import angle_of, clamp, pair_of
-from .layout import Scratch, TraceCtx
+from .layout import SCRATCH_ELEMENTS, Scratch, TraceCtx, element_views
 from .random import target_key, uniform
 from .refine import pseudo_inverse_step, refine_step, transpose_step
 from .targets import OK, parse_target
@@ -43,10 +43,15 @@ FABRIK, CCD, DLS, PSEUDO_INVERSE, JACOBIAN_TRANSPOSE = 0, 1, 2, 3, 4
 """Method codes (:class:`dqfabrik.options.Method` in order)."""
 
 
-@kernel(alloc=True)
+def _plain_scratch(ws: Scratch) -> Scratch:
+    return element_views(ws, SCRATCH_ELEMENTS)
+
+
+@kernel(alloc=True, plain=_plain_scratch)
 def scratch(n):
     """The arrays one solve of an ``n``-joint chain works in: views of one zeroed buffer per
-    type (four allocations, not 33: a single solve's call makes them)."""
+    type (four allocations, not 33: a single solve's call makes them). In plain Python the
+    arrays read element by element come as memoryviews (:func:`.layout.element_views`)."""
     f = np.zeros(4 * 8 * (n + 1) + 4 * 8 + 3 * 9 + 3 * 3 * (n + 8) + 3 * n + 3 * 12 + 6
                  + 2 * 6 * n + 6 + (6 + n) * (n + 1) + n + 8)  # fmt: skip
     c = np.zeros(3 * n, dtype=np.complex128)

@@ -96,7 +96,7 @@ def forward_stage(z, tgt, joints, folded, tb, st, ws, tc):
         tt, ft = translation(tgt), translation(tip)
         set_translation(tt[0] - ft[0], tt[1] - ft[1], tt[2] - ft[2], move)
     mt = translation(move)
-    w, x, y, z_ = float(move[0]), float(move[1]), float(move[2]), float(move[3])  # see fk
+    w, x, y, z_ = move[0], move[1], move[2], move[3]
     for r in range(n + 8):
         v = qrotate(w, x, y, z_, old[r, 0], old[r, 1], old[r, 2])
         pts[r, 0], pts[r, 1], pts[r, 2] = v[0] + mt[0], v[1] + mt[1], v[2] + mt[2]

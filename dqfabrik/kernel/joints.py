@@ -38,12 +38,11 @@ def aim(o0, o1, o2, a0, a1, a2, src, dst, lo, hi):
     ``AIM_REL`` of the points' sizes, or zero), or the line vectors are exactly antiparallel
     with nothing else to decide, the joint keeps its angle: the identity.
     """
-    o0, o1, o2, a0, a1, a2 = float(o0), float(o1), float(o2), float(a0), float(a1), float(a2)
     m00 = m01 = m02 = m10 = m11 = m12 = m20 = m21 = m22 = 0.0
     pp = dd = 0.0
-    for k in range(lo, hi):  # float(): see algebra.fk
-        p0, p1, p2 = float(src[k, 0]) - o0, float(src[k, 1]) - o1, float(src[k, 2]) - o2
-        d0, d1, d2 = float(dst[k, 0]) - o0, float(dst[k, 1]) - o1, float(dst[k, 2]) - o2
+    for k in range(lo, hi):
+        p0, p1, p2 = src[k, 0] - o0, src[k, 1] - o1, src[k, 2] - o2
+        d0, d1, d2 = dst[k, 0] - o0, dst[k, 1] - o1, dst[k, 2] - o2
         m00 += p0 * d0
         m01 += p0 * d1
         m02 += p0 * d2
@@ -174,8 +173,7 @@ def turn_matrix(a0, a1, a2, h, m):
     The real part ``[h0, h1 a]`` of the zero-pitch screw DQ about the joint's axis line, as a
     matrix (products only), so that one matrix turns all the points a joint carries.
     """
-    a0, a1, a2 = float(a0), float(a1), float(a2)  # see algebra.fk on float()
-    hr, hi = float(h.real), float(h.imag)
+    hr, hi = h.real, h.imag
     c = hr * hr - hi * hi
     s = 2.0 * hr * hi
     k = 1.0 - c
@@ -193,12 +191,11 @@ def turn_matrix(a0, a1, a2, h, m):
 @kernel
 def turn_rows(m, o0, o1, o2, pts, lo, hi):
     """Rows ``lo..hi`` of ``pts`` turned by ``m`` about the point ``o``: ``o + m (p - o)``."""
-    o0, o1, o2 = float(o0), float(o1), float(o2)  # float(): see algebra.fk
-    m00, m01, m02 = float(m[0, 0]), float(m[0, 1]), float(m[0, 2])
-    m10, m11, m12 = float(m[1, 0]), float(m[1, 1]), float(m[1, 2])
-    m20, m21, m22 = float(m[2, 0]), float(m[2, 1]), float(m[2, 2])
+    m00, m01, m02 = m[0, 0], m[0, 1], m[0, 2]
+    m10, m11, m12 = m[1, 0], m[1, 1], m[1, 2]
+    m20, m21, m22 = m[2, 0], m[2, 1], m[2, 2]
     for k in range(lo, hi):
-        p0, p1, p2 = float(pts[k, 0]) - o0, float(pts[k, 1]) - o1, float(pts[k, 2]) - o2
+        p0, p1, p2 = pts[k, 0] - o0, pts[k, 1] - o1, pts[k, 2] - o2
         pts[k, 0] = p0 * m00 + p1 * m01 + p2 * m02 + o0
         pts[k, 1] = p0 * m10 + p1 * m11 + p2 * m12 + o1
         pts[k, 2] = p0 * m20 + p1 * m21 + p2 * m22 + o2

@@ -51,6 +51,26 @@ Scratch = namedtuple(
 )  # fmt: skip
 Scratch.__doc__ = """The arrays one solve works in (made once per solve or per batch chunk)."""
 
+SCRATCH_ELEMENTS = (
+    "base", "ident", "tmp", "conj", "m", "old", "pts", "goal", "axes_b", "have", "want",
+    "wpts", "vsrc", "vdst", "aim", "jac", "jac2", "res", "lin_a", "lin_y", "step", "blocked",
+    "order", "tgt", "rows",
+)  # fmt: skip
+"""The scratch arrays that the kernel only indexes element by element (never a row of)."""
+
+TABLE_ELEMENTS = ("axes", "lim", "samp", "wrist", "is_wrist", "shoulder")
+"""The same for a chain's tables (``offsets`` and ``passes`` are read a row at a time)."""
+
+
+def element_views(t: tuple, names: tuple[str, ...]) -> tuple:
+    """The named tuple ``t`` with its arrays ``names`` replaced by memoryviews of the same
+    memory: for plain Python only, which reads a memoryview's element as a Python float about
+    twice as fast as a numpy array's (40 against 95 ns in a timeit), with the same bits. The
+    compiled kernel gets the arrays themselves. A row of a 2-D memoryview cannot be taken
+    (``NotImplementedError``), so only the arrays read element by element are listed."""
+    return t._replace(**{name: memoryview(getattr(t, name)) for name in names})
+
+
 TraceCtx = namedtuple("TraceCtx", ["tr", "mode", "rows", "q0", "tgt", "has_ori", "lim"])
 TraceCtx.__doc__ = """Where rows go (:mod:`.trace`): the trace arrays, the mode, ``rows``
 (row count, iteration, attempt), and what a row's errors and angles need."""

@@ -76,15 +76,15 @@ def transpose_step(z, tgt, tb, st, ws):
     for j in range(n):
         g = 0.0
         for i in range(rows):
-            g += float(jac[i, j]) * float(res[i])
+            g += jac[i, j] * res[i]
         step[j] = g
     num = 0.0
     den = 0.0
     for i in range(rows):
         jg = 0.0
         for j in range(n):
-            jg += float(jac[i, j]) * float(step[j])
-        num += float(res[i]) * jg
+            jg += jac[i, j] * step[j]
+        num += res[i] * jg
         den += jg * jg
     alpha = num / den if den > 1e-300 else 0.0
     for j in range(n):
@@ -183,7 +183,11 @@ def weighted_cost(frames, tgt, scale, orient):
 def damped_step(jac, res, lam, rows, n, a, y, step):
     """``step = J^T (J J^T + lam^2 I)^-1 res`` as the least-squares solution of
     ``[J; lam I] x = [res; 0]`` by Householder QR (the normal equations would square the
-    condition number, and with it rounding near singular configurations)."""
+    condition number, and with it rounding near singular configurations).
+
+    Column ``k``'s reflection reads only rows ``k .. rows + k``: the rows of ``lam I`` below
+    ``rows + k`` are still zero in that column (each reflection fills in one more), and
+    leaving out those zeros changes no bit of the answer."""
     size = rows + n
     for r in range(size):
         for c in range(n):
@@ -192,36 +196,37 @@ def damped_step(jac, res, lam, rows, n, a, y, step):
             else:
                 a[r, c] = lam if r - rows == c else 0.0
         y[r] = res[r] if r < rows else 0.0
-    for k in range(n):  # float(): see algebra.fk
+    for k in range(n):
+        end = rows + k + 1
         norm = 0.0
-        for r in range(k, size):
-            v = float(a[r, k])
+        for r in range(k, end):
+            v = a[r, k]
             norm += v * v
         norm = math.sqrt(norm)
         if norm == 0.0:
             continue
         alpha = -norm if a[k, k] >= 0 else norm
-        a[k, k] -= alpha  # the Householder vector v is a[k:, k] now
+        a[k, k] -= alpha  # the Householder vector v is a[k:end, k] now
         vv = 0.0
-        for r in range(k, size):
-            v = float(a[r, k])
+        for r in range(k, end):
+            v = a[r, k]
             vv += v * v
         for c in range(k + 1, n):
             dot = 0.0
-            for r in range(k, size):
-                dot += float(a[r, k]) * float(a[r, c])
+            for r in range(k, end):
+                dot += a[r, k] * a[r, c]
             f = 2.0 * dot / vv
-            for r in range(k, size):
-                a[r, c] = float(a[r, c]) - f * float(a[r, k])
+            for r in range(k, end):
+                a[r, c] = a[r, c] - f * a[r, k]
         dot = 0.0
-        for r in range(k, size):
-            dot += float(a[r, k]) * float(y[r])
+        for r in range(k, end):
+            dot += a[r, k] * y[r]
         f = 2.0 * dot / vv
-        for r in range(k, size):
-            y[r] = float(y[r]) - f * float(a[r, k])
+        for r in range(k, end):
+            y[r] = y[r] - f * a[r, k]
         a[k, k] = alpha
     for c in range(n - 1, -1, -1):
-        acc = float(y[c])
+        acc = y[c]
         for cc in range(c + 1, n):
-            acc -= float(a[c, cc]) * float(step[cc])
-        step[c] = acc / float(a[c, c])
+            acc -= a[c, cc] * step[cc]
+        step[c] = acc / a[c, c]
