@@ -18,16 +18,18 @@ tested without a browser:
 
 Choice (speed against exactness): the app runs with ``exact=False``, keeping the batch solver's
 answers for the targets that restarted instead of solving each of them alone again. On 1,000
-puma560 targets in the lesson's default settings (half of FABRIK's solves restart) the exact run
-took 226 s against 3.3 s on the numpy path (which answers until the compiled kernels are ready,
-and always for base-first CCD), and 1.3 s against 0.6 s on the compiled path (2-core machine,
-shared); the answers of targets that did not restart are the same either way.
+puma560 targets in the lesson's default settings (half of the solves restart) the exact run took
+0.32-0.45 s against 0.13 s compiled, and 96 s against 58 s as plain Python (what answers while
+the compile runs; a run goes on compiled once it is ready: ``PLAIN_CHUNK`` in
+:mod:`dqfabrik.bench.experiment`), on a 2-core machine with nothing else running, 2026-12-18;
+the answers of targets that did not restart are the same either way.
 
-While a run of 50,000 puma560 targets went on (numpy path), a 20-update drag was still followed
-update by update (median follow latency 11-14 ms against 9-10 ms without a run; the release's
-lesson solve 36-42 ms against 23-26 ms); on the compiled path the run of 50,000 took 27 s and
-the drag's follow latency was 10-18 ms (median) against 5-8 ms, the release 35 ms against 11 ms:
-the run shares the CPU, it does not queue the drag.
+While a compiled run of 50,000 puma560 targets went on (6.8 s), a 20-move drag on puma560 was
+followed move by move: median 3.6 ms and p90 5.4 ms against 2.8-3.0 and 3.3 ms without a run,
+the release's lesson 14 ms against 7-8 ms. The run shares the CPU (the compiled kernel releases
+the GIL); it does not queue the drag. A run as plain Python competes with the server for the
+GIL: beside a run of 300 targets the same drag's median was 42 ms (p90 58 ms), its release
+93 ms. That happens only while the compile runs (about 48 s, once after an install).
 """
 
 from __future__ import annotations
@@ -78,9 +80,9 @@ KINDS = ("auto", "random", "rings")
 """Target kinds: rings on a SCARA-style arm else random (auto), FK of random joints, Table 1's
 rings (SCARA only)."""
 CHUNK = 250
-"""Targets per batch call: a cancel or a progress report waits at most one chunk (up to 1.2 s
-on puma560 on the numpy path, about 1 s on the compiled one, measured on the shared machine;
-2,000 numpy-path puma560 targets took 8.8 s in chunks of 250 against 7.0 s in chunks of 500)."""
+"""Targets per batch call: a cancel or a progress report waits at most one chunk, about 0.03 s
+on puma560 compiled (1,000 targets, both methods: 0.13 s); while plain Python answers, the
+chunks are smaller (``PLAIN_CHUNK``, about 0.6 s)."""
 PROGRESS_PERIOD = 0.2
 """At most five progress reports a second."""
 COLOUR_BY = ("iterations", "fewer")

@@ -11,6 +11,7 @@ import pytest
 import dqfabrik
 from dqfabrik import DQFabrikError, cli
 from dqfabrik.bench import read_csv, run_experiment, scara_database, write_csv
+from dqfabrik.bench.experiment import PLAIN_CHUNK
 from dqfabrik.bench.runner import SETTINGS
 from tests.helpers import ReferenceFK
 
@@ -98,6 +99,23 @@ def test_progress_reports_and_cancel_stops_between_chunks(scara):
     done = run_experiment(scara, 12, settings=PAPER, chunk=5, progress=lambda d, t: seen.append(d))
     assert seen[-3:] == [5, 10, 12] and not done.cancelled
     assert len(run_experiment(scara, 8, cancel=lambda: True)) == 0
+
+
+def test_plain_python_solves_in_small_chunks(scara):
+    """While plain Python answers, a batch call takes at most PLAIN_CHUNK targets, so that a
+    cancel and a progress report wait less (1,000 puma560 targets: 58 s as plain Python,
+    0.13 s compiled); compiled, the chunk asked for. The answers are the same."""
+    seen = []
+    plain = run_experiment(scara, 25, settings=dict(PAPER, compiled=False), chunk=500,
+                           progress=lambda d, t: seen.append(d))  # fmt: skip
+    assert PLAIN_CHUNK == 10 and seen == [10, 20, 25]
+    seen.clear()
+    fast = run_experiment(scara, 25, settings=dict(PAPER, compiled=True), chunk=500,
+                          progress=lambda d, t: seen.append(d))  # fmt: skip
+    assert seen == [25]
+    for m in plain.runs:
+        np.testing.assert_array_equal(plain.runs[m].iterations, fast.runs[m].iterations)
+        np.testing.assert_allclose(plain.runs[m].q, fast.runs[m].q, atol=1e-9)
 
 
 def test_random_pose_targets_on_an_arm():

@@ -152,7 +152,7 @@ BENCHMARKS: dict[str, Benchmark] = {
         ),
         Benchmark(
             "speed",
-            "what one solve() costs on ur5: compiled and numpy paths, ikpy, a traced drag, "
+            "what one solve() costs on ur5: compiled and plain-Python paths, ikpy, a traced drag, "
             "solve_batch throughput and compile times (300 FK targets; the README's speed table)",
             run_speed,
             format_speed,

@@ -22,10 +22,9 @@ target's restarts depend on the seed and the target only), whatever the chunk. W
 ``solve(..., seed=i)``, ``i`` the target's index, as ``dqfabrik bench table1`` seeds them, so
 that the runner's figures are Table 1's. A target's time is its share of the batch call's
 wall time plus its own re-solve if it had one (throughput, not the latency of one ``solve``).
-Measured (shared 2-core machine, load about 5): 1,000 full-pose puma560 targets, default
-settings, both methods: 0.2 s exact, 0.1 s not, on the compiled path; 26 s and 1.4 s on the
-numpy path (39 % of FABRIK's solves restart there). 20,000 SCARA rings, ``exact=False``:
-1.2 s compiled.
+Measured (2-core machine, nothing else running, 2026-12-18): 1,000 full-pose puma560 targets,
+the lesson's default settings, both methods (half of the solves restart): 0.32-0.45 s exact,
+0.13 s not, compiled; 96 s and 58 s as plain Python (what answers while the compile runs).
 """
 
 from __future__ import annotations
@@ -39,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import dq, solve, solve_batch
+from .. import compile_status, dq, solve, solve_batch
 from ..chain import Chain
 from ..errors import DQFabrikError
 from ..options import Method
@@ -57,6 +56,12 @@ __all__ = [
     "write_csv",
 ]
 
+PLAIN_CHUNK = 10
+"""Targets per ``solve_batch`` call while plain Python answers (the compile is not done, or
+``compiled=False``). Measured on puma560, the lesson's default settings, both methods: 1,000
+targets took 58 s as plain Python against 0.13 s compiled (``exact=False``), so a chunk of
+250 would hold up a cancel or a progress report for 15 s; a chunk of 10 takes about 0.6 s,
+and the run goes on compiled from the first chunk after the compile is done."""
 METHODS = (Method.FABRIK.value, Method.CCD.value)  # the two the paper compares
 ALL_METHODS = tuple(m.value for m in Method)
 """Every method an experiment can run (the Jacobian methods the paper names too)."""
@@ -239,7 +244,8 @@ def run_experiment(
         targets: ``"auto"``, ``"rings"`` or ``"random"`` (module docstring).
         orientation: full-pose random targets (rings are position only).
         robot: a label for the result (default: the chain's source file name).
-        chunk: targets per ``solve_batch`` call (and between progress reports).
+        chunk: targets per ``solve_batch`` call (and between progress reports); at most
+            :data:`PLAIN_CHUNK` while plain Python answers.
         exact: re-solve restarted targets alone with ``seed=i`` (Table 1's seeding);
             ``False``: every answer is ``solve(seed=0)``'s, a little faster (module docstring).
         progress: called as ``progress(done, total)`` after each chunk, ``total = n``.
@@ -278,7 +284,8 @@ def run_experiment(
         if _cancelled(cancel):
             cancelled = True
             break
-        idx = np.arange(done, min(done + int(chunk), n))
+        size = min(int(chunk), PLAIN_CHUNK) if _plain_answers(opts) else int(chunk)
+        idx = np.arange(done, min(done + size, n))
         for m in methods:
             _solve_chunk(chain, goal[idx], idx, m, opts, cols[m], exact)
         done = int(idx[-1]) + 1
@@ -314,6 +321,13 @@ def run_experiment(
     )
 
 
+def _plain_answers(opts: dict) -> bool:
+    """Whether the next ``solve_batch`` call runs as plain Python (see :data:`PLAIN_CHUNK`)."""
+    if opts.get("compiled") is not None:
+        return not opts["compiled"]
+    return compile_status()["state"] != "ready"
+
+
 def _solve_chunk(chain, goal, idx, method, opts, out, exact: bool) -> None:
     t = time.perf_counter()
     res = solve_batch(chain, goal, method=method, **opts)
@@ -322,8 +336,8 @@ def _solve_chunk(chain, goal, idx, method, opts, out, exact: bool) -> None:
     pos, ori = res.position_error.copy(), res.orientation_error.copy()
     q = res.q.copy()
     secs = np.full(len(idx), share)
-    # A restart draws from the batch's random stream: solve those targets alone, seeded by
-    # their index, so that the answer does not depend on the chunk.
+    # The batch seeds every target's restarts with 0; Table 1's runs seed target i's with i:
+    # solve the targets that restarted again, alone, seeded by their index.
     for k in np.flatnonzero(att > 1) if exact else ():
         t = time.perf_counter()
         one = solve(chain, goal[k], method=method, seed=int(idx[k]), **opts)
