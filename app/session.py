@@ -1158,7 +1158,7 @@ class Session:
 
     def _frame_camera(self) -> None:
         scene, lesson = self._scene, self.lesson
-        if scene is None or lesson is None:
+        if scene is None or lesson is None or self._closed:  # a closed tab: viser would warn
             return
         cam = lesson_camera(scene.robot, lesson, scene.offset, self._aspect())
         if isinstance(self.target, viser.ViserServer):

@@ -508,3 +508,27 @@ def test_circle_demo_runs_beside_any_lesson_method(app, setting):
     s._on_clear_trails(None)
     assert s.change(name, "fabrik" if name == "method" else False)
     _settle(s)
+
+
+def test_a_closed_tab_gets_no_camera_move():
+    """A tab closed while its robot loads: the load's camera framing is not sent to it (viser
+    would warn of a message queued on a closed connection, as the CI run printed once)."""
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        specs = shipped_specs()
+        session = Session(server, specs, specs[0], threaded=False)
+        assert session.wait_ready()
+
+        def tab():  # a tab's camera as viser keeps it, reported by the page (16:9)
+            return SimpleNamespace(_state=SimpleNamespace(update_timestamp=1.0), aspect=16 / 9)
+
+        session.target = SimpleNamespace(camera=tab())
+        session._frame_camera()  # an open tab's camera is framed
+        framed = set(vars(session.target.camera)) - {"_state", "aspect"}
+        session.close()
+        session.target = SimpleNamespace(camera=tab())
+        session._frame_camera()
+        assert framed == {"up_direction", "position", "look_at"}
+        assert set(vars(session.target.camera)) == {"_state", "aspect"}
+    finally:
+        server.stop()
