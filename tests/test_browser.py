@@ -74,7 +74,9 @@ class Tab:
     def drag(self, wxyz: np.ndarray, position: np.ndarray, moves: int = 5) -> None:
         """A user's drag gesture of /target, through the client's own message path: a drag
         start, ``moves`` updates from the gizmo's pose to ``position``, 60 ms apart (the
-        browser sends at most one per 50 ms), and a drag end."""
+        browser sends at most one per 50 ms), and a drag end. The page's gizmo moves with
+        them, as under a hand (viser sends a gizmo's pose to every tab but the dragging one),
+        so that a screenshot shows it where the drag left it."""
         owner = self.page.evaluate(
             "() => window.__viserSceneTree.getState()['/target'].message.owner"
         )
@@ -90,9 +92,13 @@ class Tab:
                 const send = window.__viserMutable.sendMessage;
                 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
                 send({type: 'TransformControlsDragStartMessage', name: '/target', owner});
+                const pose = window.__viserMutable.nodePoseData['/target'];
                 for (const position of path) {
                     send({type: 'TransformControlsUpdateMessage', name: '/target', wxyz,
                           position, owner});
+                    pose.wxyz = wxyz;
+                    pose.position = position;
+                    pose.poseUpdateState = 'needsUpdate';
                     await sleep(60);
                 }
                 send({type: 'TransformControlsDragEndMessage', name: '/target', owner});
