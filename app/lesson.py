@@ -606,6 +606,7 @@ class Lesson:
             m: TraceView.build(
                 self.chain, s.result.trace, m, orientation=job.settings.orientation,
                 start_label=label, groups=pass_groups(self.chain, job.settings.arm_options(m)),
+                tol=job.settings.tol, orientation_tol=job.settings.orientation_tol,
             )
             for m, s in solved.items()
         }  # fmt: skip

@@ -15,14 +15,21 @@ import numpy as np
 import dqfabrik
 
 from .lesson import Solved
-from .traceview import METHOD_COLORS, METHOD_LABELS, css
+from .traceview import METHOD_COLORS, METHOD_LABELS, beside, css
 
 __all__ = ["compile_line", "joint_bars_html", "readout_html"]
 
 
-def readout_html(solved: dict[str, Solved], chain: dqfabrik.Chain, orientation: bool) -> str:
+def readout_html(
+    solved: dict[str, Solved],
+    chain: dqfabrik.Chain,
+    orientation: bool,
+    tol: float = 0.0,
+    orientation_tol: float = 0.0,
+) -> str:
     """An HTML table of ``solved`` (arm key -> answer), in the order of ``solved`` (the
-    lesson's arms: FABRIK before CCD, the paper's form before beyond the paper)."""
+    lesson's arms: FABRIK before CCD, the paper's form before beyond the paper). ``tol``,
+    ``orientation_tol`` (m, rad): the errors get the decimals that tell them from these."""
     methods = list(solved)
     if not methods:
         return ""
@@ -36,10 +43,12 @@ def readout_html(solved: dict[str, Solved], chain: dqfabrik.Chain, orientation: 
         ("iterations", lambda s: str(s.result.iterations)),
         ("attempts", lambda s: str(s.result.attempts)),
         ("time", lambda s: f"{s.ms:.2g} ms" if s.ms < 10 else f"{s.ms:.0f} ms"),
-        ("position err.", lambda s: f"{s.result.position_error * 1e3:.2f} mm"),
+        ("position err.", lambda s: f"{beside(s.result.position_error * 1e3, tol * 1e3, 2)} mm"),
     ]
     if orientation:
-        rows.append(("orient. err.", lambda s: f"{math.degrees(s.result.orientation_error):.2f}°"))
+        rows.append(("orient. err.", lambda s: (
+            f"{beside(math.degrees(s.result.orientation_error), math.degrees(orientation_tol), 2)}°"
+        )))  # fmt: skip
     rows.append(("at a limit", limits))
     cell = 'style="padding:1px 8px;text-align:right"'
     head = "".join(

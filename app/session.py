@@ -1015,8 +1015,9 @@ class Session:
                 self.ui_steps.step.max = max(d.last_step, 1)
             if self.ui_steps.step.value != d.step:
                 self.ui_steps.step.value = d.step  # _on_step sees the lesson's own step
+            st = lesson.settings
             self.ui_result.readout.content = readout_html(
-                lesson.solved, lesson.chain, lesson.settings.orientation
+                lesson.solved, lesson.chain, st.orientation, st.tol, st.orientation_tol
             )
             line = compile_line(dqfabrik.compile_status(), lesson.solved)
             self.ui_result.compiling.content = line

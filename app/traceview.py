@@ -193,6 +193,18 @@ def joint_angles(
     return out
 
 
+def beside(value: float, tol: float, decimals: int) -> str:
+    """``value`` with ``decimals`` decimals, or with up to four more until it no longer reads
+    as its tolerance ``tol`` (same unit) does: 0.104 beside 0.1 is "0.104", not "0.1", so that
+    a student sees on which side of the tolerance an error is."""
+    shown = f"{value:.{decimals}f}"
+    for d in range(decimals, decimals + 5):
+        shown = f"{value:.{d}f}"
+        if value == tol or shown != f"{tol:.{d}f}":
+            break
+    return shown
+
+
 @dataclass(frozen=True)
 class TraceView:
     """One method's trace, as what the scene draws and the GUI says. ``S`` rows, ``L`` links.
@@ -212,6 +224,8 @@ class TraceView:
         answer: the row holding the answer (the best configuration over all attempts).
         orientation: whether orientation was controlled (the text and plot leave it out if not).
         start_label: what the start pose was, for the first step's sentence.
+        tol, orientation_tol: the tolerances the solve was held to (m, rad): an error is shown
+            with the decimals that tell it from its tolerance (:func:`beside`).
         joint, turn, aim: a joint-level trace's ``(S,)`` joint per row (-1: none), its turn
             (rad) and ``(S, 2, 3)`` the point it turned and where it aimed it (base frame);
             ``None`` for a stage trace.
@@ -244,6 +258,8 @@ class TraceView:
     groups: tuple[tuple[int, ...], ...] = ()
     pass_index: np.ndarray | None = None
     damping: np.ndarray | None = None
+    tol: float = 0.0
+    orientation_tol: float = 0.0
 
     @classmethod
     def build(
@@ -254,6 +270,8 @@ class TraceView:
         orientation: bool = True,
         start_label: str = "the start pose",
         groups: tuple[tuple[int, ...], ...] = (),
+        tol: float = 0.0,
+        orientation_tol: float = 0.0,
     ) -> TraceView:
         """Turn ``trace`` into arrays (one vectorised pass over all rows). ``groups``: the
         joints of each FABRIK pass (:func:`pass_groups`)."""
@@ -302,6 +320,8 @@ class TraceView:
             answer=int(trace.answer),
             orientation=orientation,
             start_label=start_label,
+            tol=float(tol),
+            orientation_tol=float(orientation_tol),
             joint=np.asarray(trace.joint) if by_joint else None,
             turn=np.asarray(trace.turn) if by_joint else None,
             aim=np.asarray(trace.aim) if by_joint else None,
@@ -385,10 +405,13 @@ class TraceView:
         return int(self.iteration[same[0]]) if same.size else None
 
     def error_text(self, k: int) -> str:
-        """``"tip 12.3 mm and 4.5° from the target"`` for row ``k``."""
+        """``"tip 12.3 mm and 4.5° from the target"`` for row ``k`` (``"1.04 mm"`` beside a
+        tolerance of 1 mm: :func:`beside`)."""
         k = self.clamp(k)
-        ori = f" and {math.degrees(self.orientation_error[k]):.1f}°" if self.orientation else ""
-        return f"tip {self.position_error[k] * 1e3:.1f} mm{ori} from the target"
+        mm = beside(self.position_error[k] * 1e3, self.tol * 1e3, 1)
+        deg = beside(math.degrees(self.orientation_error[k]), math.degrees(self.orientation_tol), 1)
+        ori = f" and {deg}°" if self.orientation else ""
+        return f"tip {mm} mm{ori} from the target"
 
     def turn_text(self, k: int) -> str:
         """Which joint turned most in row ``k`` and by how much (empty if none did)."""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import threading
 
@@ -220,6 +221,41 @@ def test_refine_and_restart_text(puma):
     assert "Restart (attempt 2)" in v.describe(1)
     assert "damped least-squares" in v.describe(2) and "beyond the paper" in v.describe(2)
     assert "took over at iteration 6" in v.describe(2)
+
+
+def test_an_error_beside_its_tolerance_shows_which_side_it_is_on(puma, far_solve):
+    """An error just over its tolerance (1.04 mm, 0.104° against 1 mm, 0.1°) is not shown as
+    the tolerance ("1.0 mm", "0.1°") in the step text nor in the readout; an error far from it
+    keeps the usual decimals. Seen in the page: "Tip 0.3 mm and 0.1° from the target" on a
+    solve that had not converged (0.1° tolerance)."""
+    assert (
+        traceview.beside(0.104, 0.1, 1) == "0.104" and traceview.beside(0.0998, 0.1, 1) == "0.0998"
+    )
+    assert traceview.beside(12.34, 1.0, 1) == "12.3" and traceview.beside(0.1, 0.1, 1) == "0.1"
+    tol, otol = 1e-3, math.radians(0.1)
+    q0 = puma.default_q()
+    tr = dqfabrik.Trace(
+        frames=puma.frames(np.stack([q0, q0])),
+        base=dqfabrik.dq.identity((2,)),
+        iteration=np.array([0, 1]),
+        stage=np.array(["start", "refine"]),
+        attempt=np.array([0, 0]),
+        position_error=np.array([0.01234, 0.00104]),
+        orientation_error=np.array([math.radians(4.5), math.radians(0.104)]),
+        q=np.stack([q0, q0]),
+        answer=1,
+    )
+    v = TraceView.build(puma, tr, "fabrik", tol=tol, orientation_tol=otol)
+    assert "tip 12.3 mm and 4.5° from the target" in v.describe(0)
+    assert "Tip 1.04 mm and 0.104° from the target" in v.describe(1)
+    res = far_solve["fabrik"].result
+    near = {"fabrik": dataclasses.replace(
+        far_solve["fabrik"],
+        result=dataclasses.replace(res, position_error=0.001004, orientation_error=otol * 1.004),
+    )}  # fmt: skip
+    text = readout_html(near, puma, True, tol, otol)
+    assert "1.004 mm" in text and "0.1004°" in text
+    assert "1.00 mm" in readout_html(near, puma, True) and "0.10°" in readout_html(near, puma, True)
 
 
 # ------------------------------------------------------------------------ plot, readout
