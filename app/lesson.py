@@ -752,7 +752,7 @@ class Lesson:
         pr = solved.points
         view = self.views[Method.FABRIK.value]
         it = pr.iterations if self.step >= last else int(view.iteration[rows[Method.FABRIK.value]])
-        shown = points_shown(self.chain, pr, solved.q0, self.target, it)
+        shown = points_shown(self.chain, pr, solved.q0, self.target, it, view.tol)
         res = solved.result
         note, table = points_text(shown, res.iterations if res.converged else None)
         return shown, note, table

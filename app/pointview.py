@@ -17,7 +17,7 @@ import numpy as np
 import dqfabrik
 from dqfabrik.points import JointMismatch, PointResult, joint_mismatch
 
-from .traceview import MOVED_MIN
+from .traceview import MOVED_MIN, beside
 
 __all__ = ["POINT_COLOR", "PointsShown", "points_shown", "points_text", "solve_points"]
 
@@ -33,6 +33,8 @@ class PointsShown:
         points: ``(dof + 1, 3)`` its joint points and tip after ``iteration`` iterations.
         iteration, iterations: the iteration shown and the run's last.
         converged: the run met the target. error: the shown points' tip to the target (m).
+        tol: the tolerance the run was held to (m): the error is shown with the decimals
+            that tell it from it (:func:`app.traceview.beside`).
         mismatch: per joint, the shown points against the real joints from the start pose.
         joint_names: the chain's joints, base first.
     """
@@ -44,6 +46,7 @@ class PointsShown:
     error: float
     mismatch: JointMismatch
     joint_names: tuple[str, ...]
+    tol: float = 0.0
 
 
 def solve_points(chain: dqfabrik.Chain, target: np.ndarray, q0: np.ndarray, tol: float,
@@ -56,10 +59,15 @@ def solve_points(chain: dqfabrik.Chain, target: np.ndarray, q0: np.ndarray, tol:
 
 
 def points_shown(
-    chain: dqfabrik.Chain, result: PointResult, q0: np.ndarray, target: np.ndarray, iteration: int
+    chain: dqfabrik.Chain,
+    result: PointResult,
+    q0: np.ndarray,
+    target: np.ndarray,
+    iteration: int,
+    tol: float = 0.0,
 ) -> PointsShown:
     """Point FABRIK's state after ``iteration`` iterations (clamped to its run) and how far it
-    is from the arm that starts at ``q0``."""
+    is from the arm that starts at ``q0``; ``tol`` (m): the tolerance it was held to."""
     k = int(min(max(int(iteration), 0), result.iterations))
     pts = np.asarray(result.trace[k], dtype=float)
     err = float(np.linalg.norm(pts[-1] - np.asarray(target, dtype=float)[:3, 3]))
@@ -71,6 +79,7 @@ def points_shown(
         error=err,
         mismatch=joint_mismatch(chain, q0, pts),
         joint_names=tuple(chain.joint_names),
+        tol=float(tol),
     )
 
 
@@ -93,7 +102,7 @@ def points_text(shown: PointsShown, dq_iterations: int | None) -> tuple[str, lis
     head = (
         f"**Point FABRIK** (joint positions moved as points, link lengths kept, no joint axes "
         f"or limits), after iteration {shown.iteration}/{shown.iterations}: its tip is "
-        f"{shown.error * 1e3:.1f} mm from the target."
+        f"{beside(shown.error * 1e3, shown.tol * 1e3, 1)} mm from the target."
     )
     if shown.iteration == shown.iterations:
         if shown.converged:

@@ -18,6 +18,7 @@ import dqfabrik
 from app import gui as panel
 from app.lesson import Lesson, run_job
 from app.lessons import check, dumps, loads, snapshot
+from app.traceview import beside
 from dqfabrik.points import joint_mismatch
 from tests.helpers import live_session
 
@@ -91,7 +92,8 @@ def test_what_the_panel_says_of_point_fabrik_is_the_case_on_screen(name):
         d = lesson.display()
         pts = d.points.points
         err_mm = np.linalg.norm(pts[-1] - lesson.target[:3, 3]) * 1e3
-        assert f"its tip is {err_mm:.1f} mm from the target" in d.points_text
+        shown = beside(err_mm, lesson.settings.tol * 1e3, 1)  # 1 decimal, more near the tol
+        assert f"its tip is {shown} mm from the target" in d.points_text
         assert f"after iteration {d.points.iteration}/{solved.points.iterations}" in d.points_text
         m = joint_mismatch(lesson.chain, solved.q0, pts)
         for j, row in enumerate(d.points_rows):
