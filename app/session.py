@@ -635,7 +635,8 @@ class Session:
         with self.lock:
             if self.lesson is None or self.robot is None or event.client is None:
                 return
-            data = snapshot(self.lesson, self.robot.spec.label, title="saved lesson")
+            note = "The target, start pose, settings and step it was saved with."
+            data = snapshot(self.lesson, self.robot.spec.label, title="Saved lesson", note=note)
         name = f"dqfabrik-lesson-{self.robot.spec.label}.json"
         event.client.send_file_download(name, dumps(data).encode(), save_immediately=True)
 

@@ -160,6 +160,8 @@ def test_saved_lesson_downloads_and_reopens_at_its_step(tab: Tab, tmp_path):
     )
     _until(lambda: "saved lesson's start pose" in tab.step_text(), 10, "step 0's text")
     _until(lambda: tab.readout().get("iterations") == [str(its)], 10, "the readout")
+    tab.wait_text("Saved lesson.")  # the file's title and note, under the lesson buttons
+    tab.wait_text("The target, start pose, settings and step it was saved with.")
     tab.shot("saved_lesson_reopened")
 
 
