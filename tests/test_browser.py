@@ -459,8 +459,13 @@ def test_restarts_are_in_the_trace_and_the_plot(tab: Tab):
     assert res.attempts > 1
     view = s.lesson.views["fabrik"]
     k = int(np.flatnonzero(view.stage == "restart")[0])
-    s.ui_steps.step.value = k
-    tab.wait_text("Restart (attempt 2)")
+    # Typed into the step's box, as a person would (each keystroke moves the slider).
+    slider = tab.page.locator(f"[id='{s.ui_steps.step._impl.uuid}']")
+    box = slider.locator("xpath=..").locator("input.mantine-NumberInput-input")  # beside it
+    box.fill("")
+    box.press_sequentially(str(k), delay=120)
+    _until(lambda: s.lesson.step == k, 30, f"step {k} typed")
+    _until(lambda: "Restart (attempt 2)" in tab.step_text(), 30, "the restart's sentence")
     assert "FABRIK restart" in [x["label"] for x in s.ui_result.plot.series]
     _until(lambda: (_uplot_lengths(tab) or [0])[0] == res.iterations + 1, 30, "the plot")
     tab.shot("restart")
