@@ -10,6 +10,7 @@ import contextlib
 import io
 import os
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -255,16 +256,16 @@ def _camera_settled(server, tab: Tab, timeout: float = 20.0) -> None:
         time.sleep(0.1)
 
 
-def _until(cond, timeout: float = 30.0, what: str = "condition") -> None:
+def _until(cond, timeout: float = 30.0, what: str | Callable[[], str] = "condition") -> None:
     """Wait for ``cond``; ``timeout`` (s) is what it takes on a quiet machine, and the wait
     allows three times that (a bound on a hang, never a measure of speed: see
-    :data:`PAGE_TIMEOUT_S`)."""
+    :data:`PAGE_TIMEOUT_S`). ``what`` names it in the failure (a callable: said then)."""
     end = time.monotonic() + 3.0 * timeout
     while time.monotonic() < end:
         if cond():
             return
         time.sleep(0.05)
-    raise AssertionError(f"timed out waiting for {what}")
+    raise AssertionError(f"timed out waiting for {what() if callable(what) else what}")
 
 
 @pytest.fixture(scope="module")
@@ -462,9 +463,20 @@ def test_restarts_are_in_the_trace_and_the_plot(tab: Tab):
     # Typed into the step's box, as a person would (each keystroke moves the slider).
     slider = tab.page.locator(f"[id='{s.ui_steps.step._impl.uuid}']")
     box = slider.locator("xpath=..").locator("input.mantine-NumberInput-input")  # beside it
+    last = str(s.lesson.last_step())  # the page's slider has this solve's steps (else it clamps)
+    thumb = slider.locator("[role=slider]")
+    _until(lambda: thumb.get_attribute("aria-valuemax") == last, 30, "the slider's new end")
     box.fill("")
     box.press_sequentially(str(k), delay=120)
-    _until(lambda: s.lesson.step == k, 30, f"step {k} typed")
+    _until(
+        lambda: s.lesson.step == k,
+        30,
+        lambda: (
+            f"step {k} typed (server at {s.lesson.step}, the box says {box.input_value()}, "
+            f"the slider at {thumb.get_attribute('aria-valuenow')} of "
+            f"{thumb.get_attribute('aria-valuemax')})"
+        ),
+    )
     _until(lambda: "Restart (attempt 2)" in tab.step_text(), 30, "the restart's sentence")
     assert "FABRIK restart" in [x["label"] for x in s.ui_result.plot.series]
     _until(lambda: (_uplot_lengths(tab) or [0])[0] == res.iterations + 1, 30, "the plot")
