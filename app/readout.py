@@ -38,17 +38,22 @@ def readout_html(
         hit = [str(j + 1) for j in range(chain.dof) if s.result.limited[j]]
         return "none" if not hit else "joints " + ", ".join(hit)
 
+    def position(s: Solved) -> str:
+        return f"{beside(s.result.position_error * 1e3, tol * 1e3, 2)} mm"
+
+    def orient(s: Solved) -> str:
+        deg = math.degrees(s.result.orientation_error)
+        return f"{beside(deg, math.degrees(orientation_tol), 2)}°"
+
     rows = [
         ("converged", lambda s: "yes" if s.result.converged else "<b>no</b>"),
         ("iterations", lambda s: str(s.result.iterations)),
         ("attempts", lambda s: str(s.result.attempts)),
         ("time", lambda s: f"{s.ms:.2g} ms" if s.ms < 10 else f"{s.ms:.0f} ms"),
-        ("position err.", lambda s: f"{beside(s.result.position_error * 1e3, tol * 1e3, 2)} mm"),
+        ("position err.", position),
     ]
     if orientation:
-        rows.append(("orient. err.", lambda s: (
-            f"{beside(math.degrees(s.result.orientation_error), math.degrees(orientation_tol), 2)}°"
-        )))  # fmt: skip
+        rows.append(("orient. err.", orient))
     rows.append(("at a limit", limits))
     cell = 'style="padding:1px 8px;text-align:right"'
     head = "".join(

@@ -197,7 +197,6 @@ def beside(value: float, tol: float, decimals: int) -> str:
     """``value`` with ``decimals`` decimals, or with up to four more until it no longer reads
     as its tolerance ``tol`` (same unit) does: 0.104 beside 0.1 is "0.104", not "0.1", so that
     a student sees on which side of the tolerance an error is."""
-    shown = f"{value:.{decimals}f}"
     for d in range(decimals, decimals + 5):
         shown = f"{value:.{d}f}"
         if value == tol or shown != f"{tol:.{d}f}":
